@@ -1,0 +1,1 @@
+//! Joint friction (in progress)

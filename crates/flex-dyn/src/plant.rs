@@ -1,0 +1,104 @@
+//! The plant abstraction every model implements.
+
+use crate::DynamicsError;
+use nalgebra::{Cholesky, RealField, SMatrix, SVector};
+
+/// Position and velocity of the generalized coordinates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct State<T: RealField + Copy, const N: usize> {
+    /// Generalized coordinates q.
+    pub q: SVector<T, N>,
+    /// Generalized velocities q̇.
+    pub qd: SVector<T, N>,
+}
+
+impl<T: RealField + Copy, const N: usize> State<T, N> {
+    /// A state from positions and velocities.
+    pub fn new(q: SVector<T, N>, qd: SVector<T, N>) -> Self {
+        Self { q, qd }
+    }
+
+    /// The state at rest at `q`.
+    pub fn at_rest(q: SVector<T, N>) -> Self {
+        Self { q, qd: SVector::zeros() }
+    }
+
+    /// True when every coordinate and velocity is finite.
+    pub fn is_finite(&self) -> bool {
+        self.q.iter().chain(self.qd.iter()).all(|x| x.is_finite())
+    }
+}
+
+/// A mechanical system `M(q) q̈ + c(q, q̇) + d(q, q̇) + k(q) + g(q) = B(q) u`.
+///
+/// `N` generalized coordinates, `U` inputs. Implementations derive every term from one
+/// Lagrangian, so that
+/// - `M(q)` is symmetric positive definite,
+/// - `c(q, q̇) = C(q, q̇) q̇` with `Ṁ − 2C` skew-symmetric for the Christoffel `C`,
+/// - `k(q) = ∂U_e/∂q` and `g(q) = ∂U_g/∂q` for the energies returned by
+///   [`elastic_energy`](Plant::elastic_energy) and [`gravity_energy`](Plant::gravity_energy),
+/// - `q̇ᵀ d(q, q̇) ≥ 0` (damping and friction only dissipate).
+///
+/// Every method is on the step path: no allocation, no panic, constant work.
+pub trait Plant<T: RealField + Copy, const N: usize, const U: usize> {
+    /// Inertia matrix M(q).
+    fn mass_matrix(&self, q: &SVector<T, N>) -> SMatrix<T, N, N>;
+
+    /// Coriolis and centrifugal forces c(q, q̇) (quadratic in q̇).
+    fn velocity_forces(&self, q: &SVector<T, N>, qd: &SVector<T, N>) -> SVector<T, N>;
+
+    /// Gravity forces g(q) = ∂U_g/∂q (zero for a plant in the horizontal plane).
+    fn gravity_forces(&self, q: &SVector<T, N>) -> SVector<T, N>;
+
+    /// Elastic forces ∂U_e/∂q.
+    fn elastic_forces(&self, q: &SVector<T, N>) -> SVector<T, N>;
+
+    /// Dissipative forces: viscous/modal damping and friction. `q̇ᵀ d ≥ 0`.
+    fn dissipative_forces(&self, q: &SVector<T, N>, qd: &SVector<T, N>) -> SVector<T, N>;
+
+    /// Input map B(q): generalized forces produced by the inputs.
+    fn input_map(&self, q: &SVector<T, N>) -> SMatrix<T, N, U>;
+
+    /// Gravity potential energy U_g(q), zero at the model's documented reference.
+    fn gravity_energy(&self, q: &SVector<T, N>) -> T;
+
+    /// Elastic potential energy U_e(q).
+    fn elastic_energy(&self, q: &SVector<T, N>) -> T;
+
+    /// M(q) and the input-free force vector `c + d + k + g`, which the equations of motion
+    /// need together. Models whose terms share kinematics override this to compute them once.
+    fn mass_and_bias(&self, q: &SVector<T, N>, qd: &SVector<T, N>) -> (SMatrix<T, N, N>, SVector<T, N>) {
+        let bias = self.velocity_forces(q, qd)
+            + self.dissipative_forces(q, qd)
+            + self.elastic_forces(q)
+            + self.gravity_forces(q);
+        (self.mass_matrix(q), bias)
+    }
+
+    /// Kinetic energy ½ q̇ᵀ M(q) q̇.
+    fn kinetic_energy(&self, q: &SVector<T, N>, qd: &SVector<T, N>) -> T {
+        qd.dot(&(self.mass_matrix(q) * qd)) * nalgebra::convert::<f64, T>(0.5)
+    }
+
+    /// Total mechanical energy: kinetic + elastic + gravity.
+    fn total_energy(&self, state: &State<T, N>) -> T {
+        self.kinetic_energy(&state.q, &state.qd)
+            + self.elastic_energy(&state.q)
+            + self.gravity_energy(&state.q)
+    }
+
+    /// Forward dynamics q̈ = M⁻¹ (B u − c − d − k − g), by a fixed-size Cholesky solve.
+    fn forward_dynamics(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        u: &SVector<T, U>,
+    ) -> Result<SVector<T, N>, DynamicsError> {
+        let (mass, bias) = self.mass_and_bias(q, qd);
+        let rhs = self.input_map(q) * u - bias;
+        Cholesky::new(mass)
+            .map(|factor| factor.solve(&rhs))
+            .ok_or(DynamicsError::MassMatrixNotPositiveDefinite)
+    }
+}
