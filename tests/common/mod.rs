@@ -43,12 +43,29 @@ impl Sampler {
 }
 
 /// M(q) symmetric (to round-off) and positive definite.
-pub fn check_mass_spd<P: Plant<f64, N, U>, const N: usize, const U: usize>(plant: &P, q: &SVector<f64, N>) {
+pub fn check_mass_spd<P: Plant<f64, N, U>, const N: usize, const U: usize>(
+    plant: &P,
+    q: &SVector<f64, N>,
+) {
     let m = plant.mass_matrix(q);
     let asym = (m - m.transpose()).abs().max();
-    assert!(asym <= 1e-12 * m.abs().max(), "M not symmetric at q = {q}: max |M − Mᵀ| = {asym}");
-    let eig = m.symmetric_eigenvalues();
-    assert!(eig.min() > 0.0, "M not positive definite at q = {q}: eigenvalues {eig}");
+    assert!(
+        asym <= 1e-12 * m.abs().max(),
+        "M not symmetric at q = {q}: max |M − Mᵀ| = {asym}"
+    );
+    // Cholesky succeeds exactly for symmetric positive definite matrices; a tiny pivot would
+    // mean M is numerically singular, so require the smallest one to be well above round-off.
+    let l = flex_dyn::nalgebra::Cholesky::new(m)
+        .unwrap_or_else(|| panic!("M not positive definite at q = {q}: {m}"))
+        .unpack();
+    let min_pivot = l
+        .diagonal()
+        .iter()
+        .fold(f64::INFINITY, |a, &b| a.min(b * b));
+    assert!(
+        min_pivot > 1e-9 * m.abs().max(),
+        "M nearly singular at q = {q}: min pivot {min_pivot}"
+    );
 }
 
 /// The Christoffel matrix C(q, q̇) computed from central finite differences of M:
@@ -83,7 +100,10 @@ pub fn check_coriolis<P: Plant<f64, N, U>, const N: usize, const U: usize>(
     let c_mat = christoffel_fd(plant, q, qd, h);
     let c_model = plant.velocity_forces(q, qd);
     let c_fd = c_mat * qd;
-    let scale = c_fd.abs().max().max(1e-9 * plant.mass_matrix(q).abs().max() * qd.norm_squared());
+    let scale = c_fd
+        .abs()
+        .max()
+        .max(1e-9 * plant.mass_matrix(q).abs().max() * qd.norm_squared());
     let err = (c_model - c_fd).abs().max();
     assert!(
         err <= 1e-6 * scale.max(1e-12),
@@ -112,31 +132,45 @@ pub fn check_potential_gradients<P: Plant<f64, N, U>, const N: usize, const U: u
         e[i] = h;
         let dg = (plant.gravity_energy(&(q + e)) - plant.gravity_energy(&(q - e))) / (2.0 * h);
         let dk = (plant.elastic_energy(&(q + e)) - plant.elastic_energy(&(q - e))) / (2.0 * h);
-        assert_close(&format!("∂U_g/∂q[{i}]"), g[i], dg, 1e-6, 1e-6 * (1.0 + g.norm()));
-        assert_close(&format!("∂U_e/∂q[{i}]"), k[i], dk, 1e-6, 1e-6 * (1.0 + k.norm()));
+        assert_close(
+            &format!("∂U_g/∂q[{i}]"),
+            g[i],
+            dg,
+            1e-6,
+            1e-6 * (1.0 + g.norm()),
+        );
+        assert_close(
+            &format!("∂U_e/∂q[{i}]"),
+            k[i],
+            dk,
+            1e-6,
+            1e-6 * (1.0 + k.norm()),
+        );
     }
 }
 
-/// Runs `steps` RK4 steps of `dt` with zero input and returns (max relative energy drift,
-/// whether energy ever increased by more than `rise_tol` relative between steps).
+/// Runs `steps` RK4 steps of `dt` (each of `substeps` sub-steps) with zero input and returns
+/// the total energy after each step.
 pub fn energy_history<P: Plant<f64, N, U>, const N: usize, const U: usize>(
     plant: &P,
     start: State<f64, N>,
     dt: f64,
     steps: usize,
+    substeps: usize,
 ) -> Vec<f64> {
     let u = SVector::<f64, U>::zeros();
     let mut s = start;
     let mut out = Vec::with_capacity(steps + 1);
     out.push(plant.total_energy(&s));
     for _ in 0..steps {
-        s = integrate(plant, Method::Rk4, &s, &u, dt, 1).expect("dynamics stayed regular");
+        s = integrate(plant, Method::Rk4, &s, &u, dt, substeps).expect("dynamics stayed regular");
         out.push(plant.total_energy(&s));
     }
     out
 }
 
-/// With damping and input off: total energy conserved to `rel` over the run (relative to the
+/// With damping and input off: total energy conserved to `rel` over `steps` steps of `dt`,
+/// each integrated in `substeps` RK4 sub-steps (relative to the
 /// largest of |E0| and the initial kinetic + elastic energy, so that a zero-crossing total
 /// energy does not make the check vacuous or impossible).
 pub fn check_energy_conserved<P: Plant<f64, N, U>, const N: usize, const U: usize>(
@@ -146,13 +180,28 @@ pub fn check_energy_conserved<P: Plant<f64, N, U>, const N: usize, const U: usiz
     steps: usize,
     rel: f64,
 ) {
-    let e = energy_history(plant, start, dt, steps);
+    check_energy_conserved_substeps(plant, start, (dt, 1), steps, rel);
+}
+
+/// [`check_energy_conserved`] with each step of `dt` integrated in `substeps` RK4 sub-steps.
+pub fn check_energy_conserved_substeps<P: Plant<f64, N, U>, const N: usize, const U: usize>(
+    plant: &P,
+    start: State<f64, N>,
+    (dt, substeps): (f64, usize),
+    steps: usize,
+    rel: f64,
+) {
+    let e = energy_history(plant, start, dt, steps, substeps);
     let scale = e[0]
         .abs()
         .max(plant.kinetic_energy(&start.q, &start.qd) + plant.elastic_energy(&start.q))
         .max(1e-12);
     let drift = e.iter().map(|x| (x - e[0]).abs()).fold(0.0, f64::max) / scale;
-    assert!(drift <= rel, "energy drift {drift:e} > {rel:e} (E0 = {})", e[0]);
+    assert!(
+        drift <= rel,
+        "energy drift {drift:e} > {rel:e} (E0 = {})",
+        e[0]
+    );
 }
 
 /// With damping on and input off: energy never increases from one step to the next beyond
@@ -164,13 +213,23 @@ pub fn check_energy_dissipated<P: Plant<f64, N, U>, const N: usize, const U: usi
     steps: usize,
     tol: f64,
 ) {
-    let e = energy_history(plant, start, dt, steps);
+    let e = energy_history(plant, start, dt, steps, 1);
     let scale = e[0]
         .abs()
         .max(plant.kinetic_energy(&start.q, &start.qd) + plant.elastic_energy(&start.q))
         .max(1e-12);
     for (i, w) in e.windows(2).enumerate() {
-        assert!(w[1] - w[0] <= tol * scale, "energy rose at step {i}: {} -> {}", w[0], w[1]);
+        assert!(
+            w[1] - w[0] <= tol * scale,
+            "energy rose at step {i}: {} -> {}",
+            w[0],
+            w[1]
+        );
     }
-    assert!(e[e.len() - 1] < e[0], "damping dissipated nothing: {} -> {}", e[0], e[e.len() - 1]);
+    assert!(
+        e[e.len() - 1] < e[0],
+        "damping dissipated nothing: {} -> {}",
+        e[0],
+        e[e.len() - 1]
+    );
 }

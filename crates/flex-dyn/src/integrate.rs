@@ -59,7 +59,10 @@ where
 {
     let qdd = plant.forward_dynamics(&s.q, &s.qd, u)?;
     let qd = s.qd + qdd * h;
-    Ok(State { q: s.q + qd * h, qd })
+    Ok(State {
+        q: s.q + qd * h,
+        qd,
+    })
 }
 
 /// Advances `state` by `dt` with the input `u` held constant (zero-order hold), in `substeps`

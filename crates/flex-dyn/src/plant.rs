@@ -21,7 +21,10 @@ impl<T: RealField + Copy, const N: usize> State<T, N> {
 
     /// The state at rest at `q`.
     pub fn at_rest(q: SVector<T, N>) -> Self {
-        Self { q, qd: SVector::zeros() }
+        Self {
+            q,
+            qd: SVector::zeros(),
+        }
     }
 
     /// True when every coordinate and velocity is finite.
@@ -68,7 +71,11 @@ pub trait Plant<T: RealField + Copy, const N: usize, const U: usize> {
 
     /// M(q) and the input-free force vector `c + d + k + g`, which the equations of motion
     /// need together. Models whose terms share kinematics override this to compute them once.
-    fn mass_and_bias(&self, q: &SVector<T, N>, qd: &SVector<T, N>) -> (SMatrix<T, N, N>, SVector<T, N>) {
+    fn mass_and_bias(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> (SMatrix<T, N, N>, SVector<T, N>) {
         let bias = self.velocity_forces(q, qd)
             + self.dissipative_forces(q, qd)
             + self.elastic_forces(q)

@@ -17,10 +17,18 @@ pub(crate) struct Field {
 
 impl Field {
     pub const fn top(name: &'static str) -> Self {
-        Self { group: "", index: None, name }
+        Self {
+            group: "",
+            index: None,
+            name,
+        }
     }
     pub const fn at(group: &'static str, index: usize, name: &'static str) -> Self {
-        Self { group, index: Some(index), name }
+        Self {
+            group,
+            index: Some(index),
+            name,
+        }
     }
     fn error<T: RealField + Copy>(self, requirement: &'static str, value: T) -> ParamError {
         ParamError {

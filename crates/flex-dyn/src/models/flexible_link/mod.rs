@@ -1,0 +1,640 @@
+//! Planar multi-link arm with flexible links: Euler–Bernoulli beams described by clamped-mass
+//! assumed modes (De Luca–Siciliano 1993, seed 001 eq. 1–7 and §V; their closed-form model of
+//! 1991, ref. [8]). The derivation is in `docs/models.md`.
+//!
+//! Coordinates `q = (θ₁ … θ_L, δ₁₁ … δ₁M, …, δ_L1 … δ_LM)`: joint angles (rad, each relative to
+//! the tangent of the previous link's deformed tip, the clamped condition), then the modal
+//! coordinates of each link (m). Inputs: the L joint torques (N m).
+//!
+//! The kinetic energy is that of the exact assumed-modes kinematics — a point at abscissa x of
+//! link i sits at `o_i + x e_i + w_i(x) n_i`, with `w_i = Σ_j φ_ij(x) δ_ij` and the frame of link
+//! i+1 turned by the tip slope of link i — so M depends on θ and δ. Gravity follows the
+//! paper's small-deformation hypothesis (eq. 5): the gravity potential is kept to first order
+//! in δ, so `g_θ(θ, δ)` is linear in δ and `g_δ(θ)` depends on θ only, which makes the static
+//! deflection `δ_eq(θ) = −K⁻¹ g_δ(θ)` (eq. 9) exact for the model.
+
+mod modal;
+
+pub use modal::LinkModes;
+
+use crate::validate::{non_negative, positive, Field};
+use crate::{ParamError, Plant};
+use modal::{clamped_mass_modes, BeamData};
+use nalgebra::{RealField, SMatrix, SVector, Vector2};
+
+/// Physical data of one flexible link and of the hub (actuator) that drives it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct LinkParams<T> {
+    /// Link length ℓ (m).
+    pub length_m: T,
+    /// Linear density ρ of the beam (kg/m), used for the mode shapes.
+    pub density_kg_m: T,
+    /// Link mass m (kg); the modes are normalized to it.
+    pub mass_kg: T,
+    /// Distance d of the link's centre of mass from its joint (m).
+    pub com_m: T,
+    /// Link inertia J_o about its joint axis (kg m²).
+    pub inertia_kgm2: T,
+    /// Flexural rigidity EI (N m²).
+    pub flexural_rigidity_nm2: T,
+    /// Mass of the hub at this link's joint (kg); the first hub sits on the fixed base.
+    pub hub_mass_kg: T,
+    /// Rotor inertia of the hub at this link's joint (kg m²), turning with the link.
+    pub hub_inertia_kgm2: T,
+}
+
+/// Modal damping: the diagonal D of seed 001 eq. 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum ModalDamping<T> {
+    /// D = 0 (the undamped case of the paper's corollary).
+    None,
+    /// d_ij = factor · √k_ij, the rule of seed 001 §V (factor 0.1 there).
+    SqrtStiffness(T),
+    /// d_ij = 2 ζ ω_ij m_i: a modal damping ratio ζ.
+    Ratio(T),
+}
+
+/// Parameters of an L-link planar flexible arm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct FlexibleArmParams<T, const L: usize> {
+    /// The links, from the base outwards.
+    pub links: [LinkParams<T>; L],
+    /// Payload mass at the tip of the last link (kg).
+    pub payload_mass_kg: T,
+    /// Payload rotary inertia (kg m²), turning with the tip slope.
+    pub payload_inertia_kgm2: T,
+    /// Gravity acceleration g₀ (m/s²) in the plane of motion, along −y; 0 for an arm moving in
+    /// the horizontal plane.
+    pub gravity_m_s2: T,
+    /// Internal damping of the link modes.
+    pub damping: ModalDamping<T>,
+}
+
+impl<T: RealField + Copy> FlexibleArmParams<T, 2> {
+    /// The two-link case study of De Luca–Siciliano 1993 (seed 001 §V): ρ = 1 kg/m,
+    /// ℓ = 0.5 m, d = 0.25 m, m = 0.5 kg, m_h = 1 kg, J_o = 0.0083 kg m², J_h = 0.1 kg m²,
+    /// m_p = 0.1 kg, J_p = 0.0005 kg m², EI = 10 N m², d_ij = 0.1 √k_ij, g₀ = 9.81 m/s².
+    pub fn de_luca_siciliano() -> Self {
+        let c = |x: f64| nalgebra::convert::<f64, T>(x);
+        let link = LinkParams {
+            length_m: c(0.5),
+            density_kg_m: c(1.0),
+            mass_kg: c(0.5),
+            com_m: c(0.25),
+            inertia_kgm2: c(0.0083),
+            flexural_rigidity_nm2: c(10.0),
+            hub_mass_kg: c(1.0),
+            hub_inertia_kgm2: c(0.1),
+        };
+        Self {
+            links: [link; 2],
+            payload_mass_kg: c(0.1),
+            payload_inertia_kgm2: c(0.0005),
+            gravity_m_s2: c(9.81),
+            damping: ModalDamping::SqrtStiffness(c(0.1)),
+        }
+    }
+}
+
+/// The Gram matrix of link i's mass distribution over the basis (1, x, φ_1 … φ_M) — its own
+/// distributed mass plus the point mass at its tip (the next hub, or the payload):
+/// `[[m, m d, vᵀ], [m d, J_o, wᵀ], [v, w, Φ]]`. M(q) and c(q, q̇) are quadratic forms of it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LinkGram<T: RealField + Copy, const M: usize> {
+    g00: T,
+    g01: T,
+    g11: T,
+    g0: [T; M],
+    g1: [T; M],
+    gmm: SMatrix<T, M, M>,
+}
+
+/// Position, Jacobian and velocity-product acceleration J̇ q̇ of a point of the arm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointKinematics<T: RealField + Copy, const N: usize> {
+    /// Position (m) in the base frame.
+    pub position: Vector2<T>,
+    /// Jacobian ∂p/∂q (2 × N).
+    pub jacobian: SMatrix<T, 2, N>,
+    /// Velocity-product term J̇(q, q̇) q̇ of the acceleration (m/s²).
+    pub velocity_product: Vector2<T>,
+}
+
+/// The frame of link i and the pieces of its point Jacobians (see `docs/models.md`).
+struct LinkFrame<T: RealField + Copy, const N: usize, const M: usize> {
+    e: Vector2<T>,
+    n: Vector2<T>,
+    /// ∂/∂q of x n_i: the part of the Jacobian multiplying the abscissa x.
+    jac_x: SMatrix<T, 2, N>,
+    /// The part multiplying φ_j(x).
+    jac_mode: [SMatrix<T, 2, N>; M],
+    /// Velocity-product term multiplying x.
+    nu_x: Vector2<T>,
+    /// Velocity-product term multiplying φ_j(x).
+    nu_mode: [Vector2<T>; M],
+    deflection: [T; M],
+}
+
+/// A planar arm of L flexible links with M clamped-mass assumed modes each; N = L (1 + M)
+/// coordinates (checked at compile time), L joint torques.
+///
+/// Construction runs the modal analysis of every link (root finding of the frequency
+/// equation, mode-shape integrals); the step path only reads its results.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlexibleLinkArm<T: RealField + Copy, const L: usize, const M: usize, const N: usize> {
+    params: FlexibleArmParams<T, L>,
+    modes: [LinkModes<T, M>; L],
+    tip_load: [(T, T); L],
+    gram: [LinkGram<T, M>; L],
+    /// a_i = ∂α_i/∂q, constant: α_i = Σ_{k≤i} θ_k + Σ_{k<i} φ'_k(ℓ_k)ᵀ δ_k.
+    angle_rows: [SVector<T, N>; L],
+    /// Rotor inertias of the hubs and the payload: constant, since their angles are linear in q.
+    rotary_inertia: SMatrix<T, N, N>,
+    /// R_i = m_i d_i + ℓ_i M_beyond,i: static moment of link i and all it carries.
+    static_moment: [T; L],
+    /// v_ij + M_beyond,i φ_ij(ℓ_i): gravity coefficient of δ_ij (seed 001 g_31 …).
+    gravity_modal: [[T; M]; L],
+    stiffness: SVector<T, N>,
+    damping: SVector<T, N>,
+}
+
+/// The two-link, two-modes-per-link arm of seed 001 §V.
+pub type TwoLinkFlexibleArm<T> = FlexibleLinkArm<T, 2, 2, 6>;
+
+fn cst<T: RealField + Copy>(x: f64) -> T {
+    nalgebra::convert::<f64, T>(x)
+}
+
+fn validate_link<T: RealField + Copy>(i: usize, l: &LinkParams<T>) -> Result<(), ParamError> {
+    positive(Field::at("links", i, "length_m"), l.length_m)?;
+    positive(Field::at("links", i, "density_kg_m"), l.density_kg_m)?;
+    positive(Field::at("links", i, "mass_kg"), l.mass_kg)?;
+    positive(Field::at("links", i, "com_m"), l.com_m)?;
+    positive(Field::at("links", i, "inertia_kgm2"), l.inertia_kgm2)?;
+    positive(
+        Field::at("links", i, "flexural_rigidity_nm2"),
+        l.flexural_rigidity_nm2,
+    )?;
+    non_negative(Field::at("links", i, "hub_mass_kg"), l.hub_mass_kg)?;
+    non_negative(
+        Field::at("links", i, "hub_inertia_kgm2"),
+        l.hub_inertia_kgm2,
+    )?;
+    if l.com_m > l.length_m {
+        return Err(ParamError {
+            field: "com_m",
+            index: Some(i),
+            group: "links",
+            requirement: "must be <= length_m",
+            value: l.com_m.to_subset().unwrap_or(f64::NAN),
+        });
+    }
+    Ok(())
+}
+
+impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
+    FlexibleLinkArm<T, L, M, N>
+{
+    const SIZES_AGREE: () = assert!(N == L * (1 + M) && L > 0 && M > 0, "N must equal L (1 + M)");
+
+    /// Validates the parameters and runs the modal analysis.
+    pub fn new(params: FlexibleArmParams<T, L>) -> Result<Self, ParamError> {
+        #[allow(clippy::let_unit_value)] // evaluating the constant is the compile-time size check
+        let () = Self::SIZES_AGREE;
+        for (i, link) in params.links.iter().enumerate() {
+            validate_link(i, link)?;
+        }
+        non_negative(Field::top("payload_mass_kg"), params.payload_mass_kg)?;
+        non_negative(
+            Field::top("payload_inertia_kgm2"),
+            params.payload_inertia_kgm2,
+        )?;
+        non_negative(Field::top("gravity_m_s2"), params.gravity_m_s2)?;
+        match params.damping {
+            ModalDamping::None => {}
+            ModalDamping::SqrtStiffness(f) => {
+                non_negative(Field::at("damping", 0, "sqrt_stiffness"), f)?;
+            }
+            ModalDamping::Ratio(z) => {
+                non_negative(Field::at("damping", 0, "ratio"), z)?;
+            }
+        }
+
+        let links = &params.links;
+        // Mass and rotary inertia beyond the tip of each link, as the clamped-mass boundary
+        // condition sees them (the static moment of the load is neglected there, as in the
+        // paper: only the parallel-axis inertia enters J_L).
+        let mut mass_beyond = [T::zero(); L];
+        let mut tip_load = [(T::zero(), T::zero()); L];
+        for i in 0..L {
+            let mut m_b = params.payload_mass_kg;
+            let mut j_b = params.payload_inertia_kgm2;
+            let mut reach = T::zero(); // distance from tip i to the joint of link k
+            for link in links.iter().skip(i + 1) {
+                m_b += link.hub_mass_kg + link.mass_kg;
+                j_b += link.hub_inertia_kgm2
+                    + link.hub_mass_kg * reach * reach
+                    + link.inertia_kgm2
+                    + cst::<T>(2.0) * link.mass_kg * link.com_m * reach
+                    + link.mass_kg * reach * reach;
+                reach += link.length_m;
+            }
+            j_b += params.payload_mass_kg * reach * reach;
+            mass_beyond[i] = m_b;
+            tip_load[i] = (m_b, j_b);
+        }
+
+        let mut modes = [LinkModes {
+            beta: [T::zero(); M],
+            omega_rad_s: [T::zero(); M],
+            stiffness: [T::zero(); M],
+            coeff_sin: [T::zero(); M],
+            coeff_cos: [T::zero(); M],
+            phi_tip: [T::zero(); M],
+            dphi_tip: [T::zero(); M],
+            v: [T::zero(); M],
+            w: [T::zero(); M],
+            gram: SMatrix::zeros(),
+        }; L];
+        for (i, link) in links.iter().enumerate() {
+            let beam = BeamData {
+                ei: link.flexural_rigidity_nm2,
+                rho: link.density_kg_m,
+                length: link.length_m,
+                mass: link.mass_kg,
+                tip_mass: tip_load[i].0,
+                tip_inertia: tip_load[i].1,
+            };
+            modes[i] = clamped_mass_modes::<T, M>(&beam, i)?;
+        }
+
+        let delta_index = |i: usize, j: usize| L + i * M + j;
+        let mut angle_rows = [SVector::<T, N>::zeros(); L];
+        for i in 0..L {
+            for k in 0..=i {
+                angle_rows[i][k] = T::one();
+            }
+            for k in 0..i {
+                for j in 0..M {
+                    angle_rows[i][delta_index(k, j)] = modes[k].dphi_tip[j];
+                }
+            }
+        }
+        let mut payload_row = angle_rows[L - 1];
+        for j in 0..M {
+            payload_row[delta_index(L - 1, j)] = modes[L - 1].dphi_tip[j];
+        }
+        let mut rotary_inertia =
+            payload_row * payload_row.transpose() * params.payload_inertia_kgm2;
+        for i in 0..L {
+            rotary_inertia += angle_rows[i] * angle_rows[i].transpose() * links[i].hub_inertia_kgm2;
+        }
+
+        let mut gram = [LinkGram {
+            g00: T::zero(),
+            g01: T::zero(),
+            g11: T::zero(),
+            g0: [T::zero(); M],
+            g1: [T::zero(); M],
+            gmm: SMatrix::zeros(),
+        }; L];
+        let mut static_moment = [T::zero(); L];
+        let mut gravity_modal = [[T::zero(); M]; L];
+        let mut stiffness = SVector::<T, N>::zeros();
+        let mut damping = SVector::<T, N>::zeros();
+        for i in 0..L {
+            let link = &links[i];
+            let md = &modes[i];
+            let point = if i + 1 < L {
+                links[i + 1].hub_mass_kg
+            } else {
+                params.payload_mass_kg
+            };
+            let len = link.length_m;
+            let g = &mut gram[i];
+            g.g00 = link.mass_kg + point;
+            g.g01 = link.mass_kg * link.com_m + point * len;
+            g.g11 = link.inertia_kgm2 + point * len * len;
+            for j in 0..M {
+                g.g0[j] = md.v[j] + point * md.phi_tip[j];
+                g.g1[j] = md.w[j] + point * len * md.phi_tip[j];
+                for k in 0..M {
+                    g.gmm[(j, k)] = md.gram[(j, k)] + point * md.phi_tip[j] * md.phi_tip[k];
+                }
+                gravity_modal[i][j] = md.v[j] + mass_beyond[i] * md.phi_tip[j];
+                let k_ij = md.stiffness[j];
+                stiffness[delta_index(i, j)] = k_ij;
+                damping[delta_index(i, j)] = match params.damping {
+                    ModalDamping::None => T::zero(),
+                    ModalDamping::SqrtStiffness(f) => f * k_ij.sqrt(),
+                    ModalDamping::Ratio(z) => cst::<T>(2.0) * z * md.omega_rad_s[j] * link.mass_kg,
+                };
+            }
+            static_moment[i] = link.mass_kg * link.com_m + len * mass_beyond[i];
+        }
+
+        Ok(Self {
+            params,
+            modes,
+            tip_load,
+            gram,
+            angle_rows,
+            rotary_inertia,
+            static_moment,
+            gravity_modal,
+            stiffness,
+            damping,
+        })
+    }
+
+    /// The parameters the arm was built from.
+    pub fn params(&self) -> &FlexibleArmParams<T, L> {
+        &self.params
+    }
+
+    /// Modal analysis results of link `i` (frequencies, stiffness, φ(ℓ), φ'(ℓ), v, w, Φ).
+    pub fn modes(&self) -> &[LinkModes<T, M>; L] {
+        &self.modes
+    }
+
+    /// Tip mass and tip inertia (about the link tip) used in the clamped-mass boundary
+    /// conditions of each link.
+    pub fn tip_loads(&self) -> &[(T, T); L] {
+        &self.tip_load
+    }
+
+    /// The diagonal of K (zeros on the joint coordinates).
+    pub fn stiffness_diagonal(&self) -> &SVector<T, N> {
+        &self.stiffness
+    }
+
+    /// The diagonal of D (zeros on the joint coordinates).
+    pub fn damping_diagonal(&self) -> &SVector<T, N> {
+        &self.damping
+    }
+
+    /// Index of δ_ij in q.
+    pub const fn delta_index(link: usize, mode: usize) -> usize {
+        L + link * M + mode
+    }
+
+    fn link_frame(&self, i: usize, q: &SVector<T, N>, qd: &SVector<T, N>) -> LinkFrame<T, N, M> {
+        let row = &self.angle_rows[i];
+        let alpha = row.dot(q);
+        let alpha_dot = row.dot(qd);
+        let (s, c) = alpha.sin_cos();
+        let e = Vector2::new(c, s);
+        let n = Vector2::new(-s, c);
+        let jac_x = n * row.transpose();
+        let w2 = alpha_dot * alpha_dot;
+        let mut jac_mode = [SMatrix::<T, 2, N>::zeros(); M];
+        let mut nu_mode = [Vector2::zeros(); M];
+        let mut deflection = [T::zero(); M];
+        for j in 0..M {
+            let idx = Self::delta_index(i, j);
+            let (d, dd) = (q[idx], qd[idx]);
+            let mut jm = e * row.transpose() * (-d);
+            jm[(0, idx)] += n[0];
+            jm[(1, idx)] += n[1];
+            jac_mode[j] = jm;
+            nu_mode[j] = e * (cst::<T>(-2.0) * alpha_dot * dd) - n * (w2 * d);
+            deflection[j] = d;
+        }
+        LinkFrame {
+            e,
+            n,
+            jac_x,
+            jac_mode,
+            nu_x: e * (-w2),
+            nu_mode,
+            deflection,
+        }
+    }
+
+    /// Kinematics of the tip of link `i` from its frame and the kinematics of its origin.
+    fn tip_of(
+        &self,
+        i: usize,
+        f: &LinkFrame<T, N, M>,
+        origin: &PointKinematics<T, N>,
+    ) -> PointKinematics<T, N> {
+        let len = self.params.links[i].length_m;
+        let md = &self.modes[i];
+        let mut tip = PointKinematics {
+            position: origin.position + f.e * len,
+            jacobian: origin.jacobian + f.jac_x * len,
+            velocity_product: origin.velocity_product + f.nu_x * len,
+        };
+        for j in 0..M {
+            let p = md.phi_tip[j];
+            tip.position += f.n * (p * f.deflection[j]);
+            tip.jacobian += f.jac_mode[j] * p;
+            tip.velocity_product += f.nu_mode[j] * p;
+        }
+        tip
+    }
+
+    /// M(q) and c(q, q̇) by projecting the inertia forces of every mass element on the
+    /// Jacobian of its point, M = Σ ∫ Jᵀ J dm, c = Σ ∫ Jᵀ (J̇ q̇) dm (Kane's form of Lagrange's
+    /// equations), the integrals over each link reduced to its Gram matrix.
+    fn inertia_terms(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> (SMatrix<T, N, N>, SVector<T, N>) {
+        let mut mass = self.rotary_inertia;
+        let mut coriolis = SVector::<T, N>::zeros();
+        let mut origin = PointKinematics {
+            position: Vector2::zeros(),
+            jacobian: SMatrix::zeros(),
+            velocity_product: Vector2::zeros(),
+        };
+        for i in 0..L {
+            let f = self.link_frame(i, q, qd);
+            let g = &self.gram[i];
+            let (a0, ax) = (&origin.jacobian, &f.jac_x);
+            let (n0, nx) = (&origin.velocity_product, &f.nu_x);
+            // Weighted sums Σ_b G_ab A_b and Σ_b G_ab ν_b for each basis function a.
+            let mut w0 = a0 * g.g00 + ax * g.g01;
+            let mut wx = a0 * g.g01 + ax * g.g11;
+            let mut v0 = n0 * g.g00 + nx * g.g01;
+            let mut vx = n0 * g.g01 + nx * g.g11;
+            for j in 0..M {
+                w0 += f.jac_mode[j] * g.g0[j];
+                wx += f.jac_mode[j] * g.g1[j];
+                v0 += f.nu_mode[j] * g.g0[j];
+                vx += f.nu_mode[j] * g.g1[j];
+            }
+            mass += a0.transpose() * w0 + ax.transpose() * wx;
+            coriolis += a0.transpose() * v0 + ax.transpose() * vx;
+            for j in 0..M {
+                let mut wj = a0 * g.g0[j] + ax * g.g1[j];
+                let mut vj = n0 * g.g0[j] + nx * g.g1[j];
+                for k in 0..M {
+                    wj += f.jac_mode[k] * g.gmm[(j, k)];
+                    vj += f.nu_mode[k] * g.gmm[(j, k)];
+                }
+                mass += f.jac_mode[j].transpose() * wj;
+                coriolis += f.jac_mode[j].transpose() * vj;
+            }
+            if i + 1 < L {
+                origin = self.tip_of(i, &f, &origin);
+            }
+        }
+        // Round-off makes the accumulated sum asymmetric in the last bits; the Cholesky solve
+        // reads one triangle, the property tests read both.
+        ((mass + mass.transpose()) * cst::<T>(0.5), coriolis)
+    }
+
+    /// Position, Jacobian ∂x/∂q = (J_θ J_δ) and J̇ q̇ of the real (deformed) tip x = h(θ, δ).
+    pub fn tip_kinematics(&self, q: &SVector<T, N>, qd: &SVector<T, N>) -> PointKinematics<T, N> {
+        let mut point = PointKinematics {
+            position: Vector2::zeros(),
+            jacobian: SMatrix::zeros(),
+            velocity_product: Vector2::zeros(),
+        };
+        for i in 0..L {
+            let f = self.link_frame(i, q, qd);
+            point = self.tip_of(i, &f, &point);
+        }
+        point
+    }
+
+    /// Tip position x = h(θ, δ) (m).
+    pub fn tip_position(&self, q: &SVector<T, N>) -> Vector2<T> {
+        self.tip_kinematics(q, &SVector::zeros()).position
+    }
+
+    /// Rigid-tip kinematics x₀ = h(θ, 0): position, J_θ (in the first L columns; the δ
+    /// columns are those of the undeformed arm) and J̇_θ θ̇, for joint angles θ and rates θ̇
+    /// given in the first L entries of `q`, `qd` (the modal entries are ignored).
+    pub fn rigid_tip_kinematics(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> PointKinematics<T, N> {
+        let mut q0 = *q;
+        let mut qd0 = *qd;
+        for k in L..N {
+            q0[k] = T::zero();
+            qd0[k] = T::zero();
+        }
+        self.tip_kinematics(&q0, &qd0)
+    }
+
+    /// The joint-space part J_θ (2 × L) of a tip Jacobian.
+    pub fn joint_columns(jacobian: &SMatrix<T, 2, N>) -> SMatrix<T, 2, L> {
+        jacobian.fixed_columns::<L>(0).into_owned()
+    }
+
+    /// Gravity potential U_g(θ, δ), first order in δ (seed 001 eq. 5): zero with every link
+    /// horizontal and undeformed.
+    fn gravity_potential_and_force(&self, q: &SVector<T, N>) -> (T, SVector<T, N>) {
+        let g0 = self.params.gravity_m_s2;
+        let mut force = SVector::<T, N>::zeros();
+        let mut energy = T::zero();
+        let mut angle = T::zero();
+        let mut slopes_before = T::zero(); // Q_<i = Σ_{k<i} φ'_k(ℓ)ᵀ δ_k
+                                           // Per link: E_i = R_i sin ᾱ_i + (P_i + R_i Q_<i) cos ᾱ_i, ᾱ_i the rigid angle.
+        let mut d_angle = [T::zero(); L]; // ∂E_i/∂ᾱ_i
+        let mut cos_angle = [T::zero(); L];
+        for i in 0..L {
+            angle += q[i];
+            let (s, c) = angle.sin_cos();
+            let r = self.static_moment[i];
+            let mut p = T::zero();
+            let mut own_slope = T::zero();
+            for j in 0..M {
+                let d = q[Self::delta_index(i, j)];
+                p += self.gravity_modal[i][j] * d;
+                own_slope += self.modes[i].dphi_tip[j] * d;
+            }
+            energy += r * s + (p + r * slopes_before) * c;
+            d_angle[i] = r * c - (p + r * slopes_before) * s;
+            cos_angle[i] = c;
+            slopes_before += own_slope;
+        }
+        // ∂U/∂θ_l = Σ_{i≥l} ∂E_i/∂ᾱ_i; ∂U/∂δ_kj = (v_kj + M_b,k φ_kj) cos ᾱ_k + φ'_kj Σ_{i>k} R_i cos ᾱ_i.
+        let mut outer = T::zero();
+        let mut moment_beyond = T::zero();
+        for i in (0..L).rev() {
+            outer += d_angle[i];
+            force[i] = outer * g0;
+            for j in 0..M {
+                force[Self::delta_index(i, j)] = (self.gravity_modal[i][j] * cos_angle[i]
+                    + self.modes[i].dphi_tip[j] * moment_beyond)
+                    * g0;
+            }
+            moment_beyond += self.static_moment[i] * cos_angle[i];
+        }
+        (energy * g0, force)
+    }
+
+    /// The static configuration q_eq(θ) = (θ, −K⁻¹ g_δ(θ)) (seed 001 eq. 9): the deflection at
+    /// which elasticity balances gravity with the joints held at θ (first L entries of
+    /// `theta`; the modal entries are ignored).
+    pub fn static_configuration(&self, theta: &SVector<T, N>) -> SVector<T, N> {
+        let mut q = *theta;
+        for k in L..N {
+            q[k] = T::zero();
+        }
+        // g_δ depends on θ only, so one evaluation at δ = 0 gives it.
+        let g = self.gravity_potential_and_force(&q).1;
+        for k in L..N {
+            q[k] = -g[k] / self.stiffness[k];
+        }
+        q
+    }
+}
+
+impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize> Plant<T, N, L>
+    for FlexibleLinkArm<T, L, M, N>
+{
+    fn mass_matrix(&self, q: &SVector<T, N>) -> SMatrix<T, N, N> {
+        self.inertia_terms(q, &SVector::zeros()).0
+    }
+
+    fn velocity_forces(&self, q: &SVector<T, N>, qd: &SVector<T, N>) -> SVector<T, N> {
+        self.inertia_terms(q, qd).1
+    }
+
+    fn gravity_forces(&self, q: &SVector<T, N>) -> SVector<T, N> {
+        self.gravity_potential_and_force(q).1
+    }
+
+    fn elastic_forces(&self, q: &SVector<T, N>) -> SVector<T, N> {
+        self.stiffness.component_mul(q)
+    }
+
+    fn dissipative_forces(&self, _q: &SVector<T, N>, qd: &SVector<T, N>) -> SVector<T, N> {
+        self.damping.component_mul(qd)
+    }
+
+    fn input_map(&self, _q: &SVector<T, N>) -> SMatrix<T, N, L> {
+        SMatrix::<T, N, L>::identity()
+    }
+
+    fn gravity_energy(&self, q: &SVector<T, N>) -> T {
+        self.gravity_potential_and_force(q).0
+    }
+
+    fn elastic_energy(&self, q: &SVector<T, N>) -> T {
+        self.stiffness.component_mul(q).dot(q) * cst::<T>(0.5)
+    }
+
+    fn mass_and_bias(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> (SMatrix<T, N, N>, SVector<T, N>) {
+        let (mass, coriolis) = self.inertia_terms(q, qd);
+        let bias = coriolis
+            + self.damping.component_mul(qd)
+            + self.stiffness.component_mul(q)
+            + self.gravity_potential_and_force(q).1;
+        (mass, bias)
+    }
+}
