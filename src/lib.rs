@@ -5,3 +5,5 @@
 
 pub use flex_ctrl as ctrl;
 pub use flex_dyn as dyn_core;
+
+pub mod closed_loop;

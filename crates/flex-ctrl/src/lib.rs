@@ -5,4 +5,7 @@
 //! does bounded, constant work per `update`.
 #![cfg_attr(not(feature = "std"), no_std)]
 
+pub mod law;
 pub mod trajectory;
+
+pub use law::{ControlLaw, Output, TorqueLimits};
