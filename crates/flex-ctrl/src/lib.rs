@@ -3,6 +3,11 @@
 //! Every law separates its configuration (gains, a model copy for model-based terms, set up once
 //! and read through `&self`) from its state (integrators, previous values, behind `&mut`), and
 //! does bounded, constant work per `update`.
+//!
+//! [`trajectory`] holds the reference generators the laws track: polynomials from boundary
+//! conditions, sinusoids, the two-exponential reference of seed 004 and straight Cartesian
+//! paths, each yielding position and derivatives up to the 5th order.
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod trajectory;
+mod validate;
