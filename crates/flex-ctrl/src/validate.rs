@@ -80,8 +80,9 @@ pub(crate) fn time_interval<T: RealField + Copy>(
 ) -> Result<T, ParamError> {
     finite("start_time_s", start_time_s)?;
     finite("end_time_s", end_time_s)?;
+    // Both ends are finite, so the difference is never NaN.
     let duration = end_time_s - start_time_s;
-    if !(duration > T::zero()) {
+    if duration <= T::zero() {
         return Err(error(
             "end_time_s",
             None,
