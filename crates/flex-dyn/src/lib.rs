@@ -32,7 +32,7 @@ pub mod friction;
 pub mod integrate;
 pub mod models;
 pub mod plant;
-pub(crate) mod validate;
+pub mod validate;
 
 pub use error::{DynamicsError, ParamError};
 pub use integrate::{integrate, Method};

@@ -1,4 +1,5 @@
-//! Parameter checks shared by every model constructor.
+//! Parameter checks shared by every constructor of the workspace (models here, laws and
+//! trajectories in flex-ctrl), so every rejection reads alike: `group[index].field: rule, got v`.
 
 use crate::ParamError;
 use nalgebra::RealField;
@@ -9,13 +10,17 @@ fn as_f64<T: RealField + Copy>(value: T) -> f64 {
 
 /// Where a parameter lives, for the error message: `group[index].field`.
 #[derive(Clone, Copy)]
-pub(crate) struct Field {
+pub struct Field {
+    /// Collection the field belongs to (`"links"`), or empty for a top-level field.
     pub group: &'static str,
+    /// Element index within the group, or the axis of a vector field.
     pub index: Option<usize>,
+    /// Field name.
     pub name: &'static str,
 }
 
 impl Field {
+    /// A top-level field.
     pub const fn top(name: &'static str) -> Self {
         Self {
             group: "",
@@ -23,6 +28,7 @@ impl Field {
             name,
         }
     }
+    /// Field `name` of element `index` of `group`.
     pub const fn at(group: &'static str, index: usize, name: &'static str) -> Self {
         Self {
             group,
@@ -30,7 +36,8 @@ impl Field {
             name,
         }
     }
-    fn error<T: RealField + Copy>(self, requirement: &'static str, value: T) -> ParamError {
+    /// The error for this field breaking `requirement` with `value`.
+    pub fn error<T: RealField + Copy>(self, requirement: &'static str, value: T) -> ParamError {
         ParamError {
             field: self.name,
             index: self.index,
@@ -42,7 +49,7 @@ impl Field {
 }
 
 /// Rejects NaN and ±∞.
-pub(crate) fn finite<T: RealField + Copy>(field: Field, value: T) -> Result<T, ParamError> {
+pub fn finite<T: RealField + Copy>(field: Field, value: T) -> Result<T, ParamError> {
     if value.is_finite() {
         Ok(value)
     } else {
@@ -51,7 +58,7 @@ pub(crate) fn finite<T: RealField + Copy>(field: Field, value: T) -> Result<T, P
 }
 
 /// Rejects values that are not finite or not strictly positive (masses, lengths, stiffness).
-pub(crate) fn positive<T: RealField + Copy>(field: Field, value: T) -> Result<T, ParamError> {
+pub fn positive<T: RealField + Copy>(field: Field, value: T) -> Result<T, ParamError> {
     let value = finite(field, value)?;
     if value > T::zero() {
         Ok(value)
@@ -61,11 +68,67 @@ pub(crate) fn positive<T: RealField + Copy>(field: Field, value: T) -> Result<T,
 }
 
 /// Rejects values that are not finite or negative (damping, friction, optional inertias).
-pub(crate) fn non_negative<T: RealField + Copy>(field: Field, value: T) -> Result<T, ParamError> {
+pub fn non_negative<T: RealField + Copy>(field: Field, value: T) -> Result<T, ParamError> {
     let value = finite(field, value)?;
     if value >= T::zero() {
         Ok(value)
     } else {
         Err(field.error("must be >= 0", value))
     }
+}
+
+/// Rejects a vector with any entry NaN or ±∞; the error's `index` is the first bad axis.
+pub fn finite_axes<T: RealField + Copy, const D: usize>(
+    name: &'static str,
+    value: &nalgebra::SVector<T, D>,
+) -> Result<(), ParamError> {
+    for (axis, v) in value.iter().enumerate() {
+        finite(
+            Field {
+                group: "",
+                index: Some(axis),
+                name,
+            },
+            *v,
+        )?;
+    }
+    Ok(())
+}
+
+/// Rejects a vector with any entry not finite or negative; `index` is the first bad axis.
+pub fn non_negative_axes<T: RealField + Copy, const D: usize>(
+    name: &'static str,
+    value: &nalgebra::SVector<T, D>,
+) -> Result<(), ParamError> {
+    finite_axes(name, value)?;
+    for (axis, v) in value.iter().enumerate() {
+        non_negative(
+            Field {
+                group: "",
+                index: Some(axis),
+                name,
+            },
+            *v,
+        )?;
+    }
+    Ok(())
+}
+
+/// Rejects a vector with any entry not finite or not strictly positive (gains, limits).
+pub fn positive_axes<T: RealField + Copy, const D: usize>(
+    name: &'static str,
+    value: &nalgebra::SVector<T, D>,
+) -> Result<(), ParamError> {
+    finite_axes(name, value)?;
+    for (axis, v) in value.iter().enumerate() {
+        positive(
+            Field {
+                group: "",
+                index: Some(axis),
+                name,
+            },
+            *v,
+        )?;
+    }
+    Ok(())
 }
