@@ -1,1 +1,240 @@
-//! Joint friction (in progress)
+//! Joint friction, viscous + regularized Coulomb, attachable to any [`Plant`].
+//!
+//! Per coordinate `i` the friction force is
+//!
+//! ```text
+//! F_i(q̇_i) = b_i q̇_i + F_c,i tanh(q̇_i / v_s,i)
+//! ```
+//!
+//! with `b_i ≥ 0` the viscous coefficient, `F_c,i ≥ 0` the Coulomb level and `v_s,i > 0` a
+//! velocity scale that smooths the sign function. The smooth model is chosen over event-driven
+//! stick–slip (Karnopp with switching, exact sticking) because it keeps a fixed-step integrator
+//! deterministic with the same work every step: no zero-crossing detection, no mode switch, no
+//! data-dependent loop. It is odd and monotone, so `q̇_i F_i ≥ 0`: friction never adds energy.
+//!
+//! Consequences (derivation in `docs/models/friction.md`):
+//! - **Creep instead of sticking.** Under a constant net torque `|τ| < F_c` the joint does not
+//!   stop; it creeps at the steady velocity solving `b v + F_c tanh(v / v_s) = τ`, bounded by
+//!   `v_s · atanh(|τ| / F_c)` (see [`JointFriction::creep_velocity_bound`]). Choose `v_s` small
+//!   compared with the velocities that matter (1e-3 to 1e-4 rad/s for a joint that should
+//!   "hold").
+//! - **Stiffness.** Near `q̇ = 0` the friction acts as a damper of slope
+//!   `b + F_c / v_s` ([`JointFriction::peak_slope`]). Explicit RK4 with step `h` stays stable
+//!   while `h · (b + F_c/v_s) · λ_max(M⁻¹) ≲ 2.78`; keep a margin, e.g.
+//!   `v_s ≥ h · F_c · λ_max(M⁻¹)`. Smaller `v_s` needs more sub-steps.
+//!
+//! Friction on unactuated or elastic coordinates is set to [`JointFriction::none`].
+
+use crate::validate::{non_negative, positive, Field};
+use crate::{ParamError, Plant};
+use nalgebra::{RealField, SMatrix, SVector};
+
+/// Friction parameters of one coordinate (`docs/models/friction.md`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct JointFriction<T> {
+    /// Viscous coefficient `b`, N·m·s/rad (N·s/m for a prismatic coordinate). Must be ≥ 0.
+    pub viscous_nms_per_rad: T,
+    /// Coulomb friction level `F_c`, N·m (N). Must be ≥ 0.
+    pub coulomb_nm: T,
+    /// Velocity scale `v_s` of the `tanh` regularization, rad/s (m/s). Must be > 0.
+    pub velocity_scale_rad_s: T,
+}
+
+impl<T: RealField + Copy> JointFriction<T> {
+    /// No friction (for unactuated or elastic coordinates); `v_s = 1` is irrelevant then.
+    pub fn none() -> Self {
+        Self {
+            viscous_nms_per_rad: T::zero(),
+            coulomb_nm: T::zero(),
+            velocity_scale_rad_s: T::one(),
+        }
+    }
+
+    /// Friction force `b q̇ + F_c tanh(q̇ / v_s)`, N·m.
+    pub fn force(&self, qd: T) -> T {
+        self.viscous_nms_per_rad * qd + self.coulomb_nm * (qd / self.velocity_scale_rad_s).tanh()
+    }
+
+    /// Largest slope `∂F/∂q̇ = b + F_c / v_s` (at `q̇ = 0`), N·m·s/rad: the damping that sets
+    /// the step-size limit of an explicit integrator.
+    pub fn peak_slope(&self) -> T {
+        self.viscous_nms_per_rad + self.coulomb_nm / self.velocity_scale_rad_s
+    }
+
+    /// Upper bound on the steady creep speed under a constant net torque `|τ| < F_c`:
+    /// `min(v_s · atanh(|τ| / F_c), |τ| / b)`, rad/s. `None` when `|τ| ≥ F_c` (the joint
+    /// breaks away and the regularized model gives no creep bound; with `b > 0` it then tends
+    /// to the sliding speed solving `b v + F_c tanh(v/v_s) = |τ|`).
+    pub fn creep_velocity_bound(&self, torque: T) -> Option<T> {
+        let tau = torque.abs();
+        if tau >= self.coulomb_nm {
+            return None;
+        }
+        let creep = self.velocity_scale_rad_s * (tau / self.coulomb_nm).atanh();
+        if self.viscous_nms_per_rad > T::zero() {
+            Some(creep.min(tau / self.viscous_nms_per_rad))
+        } else {
+            Some(creep)
+        }
+    }
+
+    fn validated(self, index: usize) -> Result<Self, ParamError> {
+        non_negative(
+            Field::at("joints", index, "viscous_nms_per_rad"),
+            self.viscous_nms_per_rad,
+        )?;
+        non_negative(Field::at("joints", index, "coulomb_nm"), self.coulomb_nm)?;
+        positive(
+            Field::at("joints", index, "velocity_scale_rad_s"),
+            self.velocity_scale_rad_s,
+        )?;
+        Ok(self)
+    }
+}
+
+/// Validated friction parameters for all `N` coordinates of a plant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Friction<T, const N: usize> {
+    joints: [JointFriction<T>; N],
+}
+
+impl<T: RealField + Copy, const N: usize> Friction<T, N> {
+    /// Validates one [`JointFriction`] per coordinate.
+    ///
+    /// # Errors
+    /// A [`ParamError`] naming `joints[i].<field>`: coefficients must be finite and ≥ 0, the
+    /// velocity scale finite and > 0.
+    pub fn new(joints: [JointFriction<T>; N]) -> Result<Self, ParamError> {
+        for (i, joint) in joints.iter().enumerate() {
+            joint.validated(i)?;
+        }
+        Ok(Self { joints })
+    }
+
+    /// No friction on any coordinate.
+    pub fn none() -> Self {
+        Self {
+            joints: [JointFriction::none(); N],
+        }
+    }
+
+    /// Friction `joint` on coordinate `index` only, none elsewhere.
+    ///
+    /// # Errors
+    /// As [`Friction::new`]; an `index ≥ N` is reported as field `index`, "must be a coordinate
+    /// index < N".
+    pub fn on(index: usize, joint: JointFriction<T>) -> Result<Self, ParamError> {
+        let mut joints = [JointFriction::none(); N];
+        match joints.get_mut(index) {
+            Some(slot) => *slot = joint,
+            None => {
+                return Err(ParamError {
+                    field: "index",
+                    index: None,
+                    group: "",
+                    requirement: "must be a coordinate index < N",
+                    value: index as f64,
+                })
+            }
+        }
+        Self::new(joints)
+    }
+
+    /// The per-coordinate parameters.
+    pub fn joints(&self) -> &[JointFriction<T>; N] {
+        &self.joints
+    }
+
+    /// Friction forces `F_i(q̇_i)` for all coordinates, N·m.
+    pub fn forces(&self, qd: &SVector<T, N>) -> SVector<T, N> {
+        let mut out = SVector::<T, N>::zeros();
+        for ((f, joint), v) in out.iter_mut().zip(self.joints.iter()).zip(qd.iter()) {
+            *f = joint.force(*v);
+        }
+        out
+    }
+
+    /// Power dissipated by friction `q̇ᵀ F(q̇) ≥ 0`, W.
+    pub fn power(&self, qd: &SVector<T, N>) -> T {
+        qd.dot(&self.forces(qd))
+    }
+}
+
+/// A plant with joint friction added to its dissipative forces; everything else (M, Coriolis,
+/// gravity, elasticity, input map, energies) is the wrapped plant's, unchanged.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WithFriction<T, P, const N: usize> {
+    plant: P,
+    friction: Friction<T, N>,
+}
+
+impl<T: RealField + Copy, P, const N: usize> WithFriction<T, P, N> {
+    /// Attaches `friction` (already validated) to `plant`.
+    pub fn new(plant: P, friction: Friction<T, N>) -> Self {
+        Self { plant, friction }
+    }
+
+    /// The wrapped plant.
+    pub fn plant(&self) -> &P {
+        &self.plant
+    }
+
+    /// The friction parameters.
+    pub fn friction(&self) -> &Friction<T, N> {
+        &self.friction
+    }
+
+    /// Gives back the wrapped plant.
+    pub fn into_inner(self) -> P {
+        self.plant
+    }
+}
+
+impl<T, P, const N: usize, const U: usize> Plant<T, N, U> for WithFriction<T, P, N>
+where
+    T: RealField + Copy,
+    P: Plant<T, N, U>,
+{
+    fn mass_matrix(&self, q: &SVector<T, N>) -> SMatrix<T, N, N> {
+        self.plant.mass_matrix(q)
+    }
+
+    fn velocity_forces(&self, q: &SVector<T, N>, qd: &SVector<T, N>) -> SVector<T, N> {
+        self.plant.velocity_forces(q, qd)
+    }
+
+    fn gravity_forces(&self, q: &SVector<T, N>) -> SVector<T, N> {
+        self.plant.gravity_forces(q)
+    }
+
+    fn elastic_forces(&self, q: &SVector<T, N>) -> SVector<T, N> {
+        self.plant.elastic_forces(q)
+    }
+
+    /// The wrapped plant's damping plus `b q̇ + F_c tanh(q̇ / v_s)` per coordinate.
+    fn dissipative_forces(&self, q: &SVector<T, N>, qd: &SVector<T, N>) -> SVector<T, N> {
+        self.plant.dissipative_forces(q, qd) + self.friction.forces(qd)
+    }
+
+    fn input_map(&self, q: &SVector<T, N>) -> SMatrix<T, N, U> {
+        self.plant.input_map(q)
+    }
+
+    fn gravity_energy(&self, q: &SVector<T, N>) -> T {
+        self.plant.gravity_energy(q)
+    }
+
+    fn elastic_energy(&self, q: &SVector<T, N>) -> T {
+        self.plant.elastic_energy(q)
+    }
+
+    fn mass_and_bias(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> (SMatrix<T, N, N>, SVector<T, N>) {
+        let (mass, bias) = self.plant.mass_and_bias(q, qd);
+        (mass, bias + self.friction.forces(qd))
+    }
+}
