@@ -47,8 +47,10 @@ pub fn check_mass_spd<P: Plant<f64, N, U>, const N: usize, const U: usize>(plant
     let m = plant.mass_matrix(q);
     let asym = (m - m.transpose()).abs().max();
     assert!(asym <= 1e-12 * m.abs().max(), "M not symmetric at q = {q}: max |M − Mᵀ| = {asym}");
-    let eig = m.symmetric_eigenvalues();
-    assert!(eig.min() > 0.0, "M not positive definite at q = {q}: eigenvalues {eig}");
+    // `symmetric_eigenvalues` needs `Const<N>: ToTypenum`, unavailable for a generic `N`; a
+    // Cholesky factor of the symmetric M exists exactly when M is positive definite.
+    let min_pivot = m.cholesky().map_or(0.0, |f| f.l_dirty().diagonal().min());
+    assert!(min_pivot > 0.0, "M not positive definite at q = {q}: M = {m}");
 }
 
 /// The Christoffel matrix C(q, q̇) computed from central finite differences of M:
