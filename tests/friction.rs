@@ -2,6 +2,9 @@
 //! two-segment arm (seed 002 §3.1): it only dissipates, holds below breakaway up to the
 //! documented creep, slides above it, is deterministic, leaves the wrapped plant's other terms
 //! alone, and rejects bad parameters naming the field.
+// Test code: a failed expectation must abort the test with a message, which is what `expect` and
+// `panic!` do; the workspace denies them for the step path of the library, not for tests.
+#![allow(clippy::expect_used, clippy::panic)]
 mod common;
 
 use common::{assert_close, check_energy_dissipated, Sampler};

@@ -1,6 +1,9 @@
 //! The two-segment flexible arm of De Luca–Lanari–Ulivi (seed 002 §3.1, eq. 19–20): structural
 //! properties of the model, agreement with the paper's closed form, energy balance, f32/f64
 //! agreement and parameter validation.
+// Test code: a failed expectation must abort the test with a message, which is what `expect` and
+// `panic!` do; the workspace denies them for the step path of the library, not for tests.
+#![allow(clippy::expect_used, clippy::panic)]
 mod common;
 
 use common::{
