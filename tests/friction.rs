@@ -25,7 +25,7 @@ fn joint(viscous: f64, coulomb: f64, scale: f64) -> JointFriction<f64> {
 
 /// Paper arm (eq. 41, with its own d₁ = d₂ = 0.01) plus Coulomb friction `F_c = 0.1 N·m`,
 /// `v_s = 1e-3 rad/s` at the joint θ; none on the elastic coordinate δ. Peak slope
-/// `F_c/v_s = 100 N·m·s/rad`, `λ_max(M⁻¹) ≈ 69 kg⁻¹m⁻²` → `h·slope·λ ≈ 6.9` would be unstable
+/// `F_c/v_s = 100 N·m·s/rad`, `max (M⁻¹)₁₁ ≈ 69 kg⁻¹m⁻²` → `h·slope·λ ≈ 6.9` would be unstable
 /// at 1 ms, so these runs use 10 RK4 sub-steps per 1 ms step (h·slope·λ ≈ 0.69).
 fn arm_with_joint_friction(coulomb: f64) -> WithFriction<f64, TwoSegmentArm<f64>, 2> {
     let friction = Friction::on(0, joint(0.0, coulomb, 1e-3)).expect("valid friction");
@@ -92,7 +92,7 @@ fn friction_power_is_non_negative() {
 fn energy_never_increases_on_a_conservative_plant() {
     // Undamped arm: only the joint friction dissipates.
     let arm = TwoSegmentArm::new(TwoSegmentParams::paper().undamped()).expect("valid");
-    // Peak slope 0.005 + 0.02/5e-3 = 4 N·m·s/rad: h·slope·λ_max(M⁻¹) ≈ 0.3 at 1 ms.
+    // Peak slope 0.005 + 0.02/5e-3 = 4 N·m·s/rad: h·slope·(M⁻¹)₁₁ ≈ 0.3 at 1 ms.
     let friction = Friction::on(0, joint(0.005, 0.02, 5e-3)).expect("valid");
     let plant = WithFriction::new(arm, friction);
     let mut rng = Sampler::new(11);
@@ -160,6 +160,35 @@ fn below_breakaway_the_joint_creeps_within_the_bound() {
         last.q[0] > 0.0 && last.q[0] <= 10.0 * bound,
         "θ(10 s) = {}",
         last.q[0]
+    );
+}
+
+/// The step-size rule of `docs/models/friction.md`: `h·(F_c/v_s)·(M⁻¹)₁₁ ≈ 6.9` in one RK4
+/// sub-step of 1 ms is past RK4's stability limit (2.78): the linearized friction diverges, the
+/// `tanh` saturation bounds it, and the "held" joint chatters at about 4× the creep speed
+/// (measured 2.2e-3 vs 5.5e-4 rad/s); 10 sub-steps (0.69) hold it (previous test).
+#[test]
+fn too_large_a_step_breaks_the_hold() {
+    let plant = arm_with_joint_friction(0.1);
+    let bound = plant.friction().joints()[0]
+        .creep_velocity_bound(0.05)
+        .expect("below breakaway");
+    let u = Vector1::new(0.05);
+    let mut s = State::at_rest(Vector2::zeros());
+    let mut peak = 0.0f64;
+    for _ in 0..2000 {
+        match integrate(&plant, Method::Rk4, &s, &u, DT, 1) {
+            Ok(next) if next.is_finite() => s = next,
+            _ => {
+                peak = f64::INFINITY;
+                break;
+            }
+        }
+        peak = peak.max(s.qd[0].abs());
+    }
+    assert!(
+        peak > 2.0 * bound,
+        "one sub-step held the joint: peak {peak} vs creep bound {bound}"
     );
 }
 

@@ -19,9 +19,10 @@
 //!   compared with the velocities that matter (1e-3 to 1e-4 rad/s for a joint that should
 //!   "hold").
 //! - **Stiffness.** Near `q̇ = 0` the friction acts as a damper of slope
-//!   `b + F_c / v_s` ([`JointFriction::peak_slope`]). Explicit RK4 with step `h` stays stable
-//!   while `h · (b + F_c/v_s) · λ_max(M⁻¹) ≲ 2.78`; keep a margin, e.g.
-//!   `v_s ≥ h · F_c · λ_max(M⁻¹)`. Smaller `v_s` needs more sub-steps.
+//!   `b + F_c / v_s` ([`JointFriction::peak_slope`]). With friction on coordinate `i` only,
+//!   explicit RK4 with step `h` stays stable while `h · (b + F_c/v_s) · max_q (M⁻¹)ᵢᵢ ≲ 2.78`
+//!   (use `λ_max(M⁻¹)` for friction on several coordinates); keep a margin, e.g.
+//!   `v_s ≥ h · F_c · max_q (M⁻¹)ᵢᵢ`. Smaller `v_s` needs proportionally more sub-steps.
 //!
 //! Friction on unactuated or elastic coordinates is set to [`JointFriction::none`].
 
