@@ -9,7 +9,7 @@
 //!
 //! where `c` holds the Coriolis and centrifugal forces, `D q̇ + f(q̇)` viscous damping and joint
 //! friction, `K q` the elastic forces and `g = ∂U_g/∂q` gravity. Forward dynamics is one
-//! fixed-size Cholesky solve; [`integrate`] advances a state by a fixed number of RK4 or
+//! fixed-size Cholesky solve; [`integrate()`](crate::integrate::integrate) advances a state by a fixed number of RK4 or
 //! semi-implicit Euler sub-steps with the same work every step.
 //!
 //! Models (see `docs/models.md` for the derivations):
@@ -23,7 +23,7 @@
 //!
 //! All scalars are generic (`T: RealField + Copy`): firmware uses `f32`, desktops `f64`.
 //! Construction validates parameters and may do heavy work (modal analysis, root finding); the
-//! step path ([`Plant`] methods, [`integrate`]) only reads its results, never allocates and never
+//! step path ([`Plant`] methods, [`integrate()`](crate::integrate::integrate)) only reads its results, never allocates and never
 //! panics.
 #![cfg_attr(not(feature = "std"), no_std)]
 

@@ -1,6 +1,6 @@
 //! Planar multi-link arm with flexible links: Euler–Bernoulli beams described by clamped-mass
 //! assumed modes (De Luca–Siciliano 1993, seed 001 eq. 1–7 and §V; their closed-form model of
-//! 1991, ref. [8]). The derivation is in `docs/models.md`.
+//! 1991, ref. 8). The derivation is in `docs/models.md`.
 //!
 //! Coordinates `q = (θ₁ … θ_L, δ₁₁ … δ₁M, …, δ_L1 … δ_LM)`: joint angles (rad, each relative to
 //! the tangent of the previous link's deformed tip, the clamped condition), then the modal
