@@ -47,8 +47,10 @@ pub fn check_mass_spd<P: Plant<f64, N, U>, const N: usize, const U: usize>(plant
     let m = plant.mass_matrix(q);
     let asym = (m - m.transpose()).abs().max();
     assert!(asym <= 1e-12 * m.abs().max(), "M not symmetric at q = {q}: max |M − Mᵀ| = {asym}");
-    let eig = m.symmetric_eigenvalues();
-    assert!(eig.min() > 0.0, "M not positive definite at q = {q}: eigenvalues {eig}");
+    // Cholesky instead of `symmetric_eigenvalues`, which needs `Const<N>: ToTypenum` and so does
+    // not compile for a generic `N`. A symmetric M is SPD iff its Cholesky pivots are all > 0.
+    let pivot = flex_dyn::nalgebra::Cholesky::new(m).map_or(f64::NAN, |c| c.l().diagonal().min());
+    assert!(pivot > 0.0, "M not positive definite at q = {q}: smallest Cholesky pivot {pivot}, M = {m}");
 }
 
 /// The Christoffel matrix C(q, q̇) computed from central finite differences of M:
