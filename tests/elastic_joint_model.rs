@@ -2,6 +2,10 @@
 //! skew, forces are energy gradients), energy conservation and dissipation, f32/f64 agreement,
 //! agreement with the paper's eq. 60 (single link) and eq. 69–72 (two link), and parameter
 //! validation, for both instances.
+// A test reports failure by panicking: `expect` on a construction or integration that must
+// succeed is the assertion. The workspace's no-unwrap/expect/panic rule is for the step path of
+// the core crates; this allow also covers `tests/common/mod.rs`, which uses `expect`.
+#![allow(clippy::expect_used, clippy::unwrap_used, clippy::panic)]
 mod common;
 
 use common::{
@@ -282,7 +286,7 @@ fn same_scenario_twice_is_bit_identical() {
 
 /// Seed 004 eq. 60, motor row corrected to divide by J: ẋ₂ = −MgL/I sin x₁ − k/I (x₁ − x₃),
 /// ẋ₄ = k/J (x₁ − x₃) + u/J.
-fn eq60(m: f64, l: f64, i: f64, j: f64, k: f64, x1: f64, x3: f64, u: f64) -> (f64, f64) {
+fn eq60((m, l, i, j, k): (f64, f64, f64, f64, f64), x1: f64, x3: f64, u: f64) -> (f64, f64) {
     (
         -m * G * l / i * x1.sin() - k / i * (x1 - x3),
         k / j * (x1 - x3) + u / j,
@@ -313,7 +317,7 @@ fn single_link_reproduces_eq_60_hand_evaluated() {
         let qdd = plant
             .forward_dynamics(&s.q, &s.qd, &Vector1::new(u))
             .expect("regular");
-        let (link, motor) = eq60(m, l, i, j, k, s.q[0], s.q[1], u);
+        let (link, motor) = eq60((m, l, i, j, k), s.q[0], s.q[1], u);
         assert_close("q̈₁ vs eq. 60", qdd[0], link, 1e-12, 1.0);
         assert_close("q̈₂ vs eq. 60 (corrected)", qdd[1], motor, 1e-12, 1.0);
         // The literal eq. 60 (k/I, 1/I in the motor row) is a different model here.
@@ -578,7 +582,7 @@ rejects! {
 
 #[test]
 fn zero_gravity_and_zero_damping_are_accepted() {
-    let link = PendulumLink::new(2.0, 1.0, 1.5, 0.0).expect("g = 0 is a horizontal joint axis");
+    let link = PendulumLink::new(2.0, 1.0, 1.5, 0.0).expect("g = 0 is a vertical joint axis");
     assert_eq!(link.gravity_m_s2(), 0.0);
     let two =
         PlanarTwoLink::new([paper_link(), paper_link()], 0.0).expect("g = 0 is a horizontal plane");

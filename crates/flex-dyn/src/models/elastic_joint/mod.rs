@@ -127,7 +127,30 @@ impl<T: RealField + Copy> JointParams<T> {
 /// inputs.
 ///
 /// `N` is a separate const parameter only because stable Rust cannot write `2 * LINKS` in a
-/// type; `N == 2 * LINKS` is checked at compile time when a robot is constructed.
+/// type; `N == 2 * LINKS` is checked at compile time when a robot is constructed:
+///
+/// ```
+/// use flex_dyn::models::elastic_joint::{ElasticJointRobot, JointParams, PendulumLink};
+/// use flex_dyn::{nalgebra::Vector2, Plant};
+///
+/// let link = PendulumLink::new(2.0, 1.0, 1.5, 9.8)?;
+/// let arm: ElasticJointRobot<f64, _, 1, 2> =
+///     ElasticJointRobot::new(link, [JointParams::undamped(100.0, 1.5)])?;
+/// // q = (link angle, motor angle): a 0.1 rad deflection stores ½·100·0.1² J.
+/// assert!((arm.elastic_energy(&Vector2::new(0.1, 0.0)) - 0.5).abs() < 1e-12);
+/// # Ok::<(), flex_dyn::ParamError>(())
+/// ```
+///
+/// The same with `N = 3` does not compile:
+///
+/// ```compile_fail
+/// use flex_dyn::models::elastic_joint::{ElasticJointRobot, JointParams, PendulumLink};
+///
+/// let link = PendulumLink::new(2.0, 1.0, 1.5, 9.8)?;
+/// let arm: ElasticJointRobot<f64, _, 1, 3> =
+///     ElasticJointRobot::new(link, [JointParams::undamped(100.0, 1.5)])?;
+/// # Ok::<(), flex_dyn::ParamError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ElasticJointRobot<T: RealField + Copy, R, const LINKS: usize, const N: usize> {
     links: R,

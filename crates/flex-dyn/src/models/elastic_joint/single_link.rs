@@ -33,10 +33,10 @@ pub struct PendulumLink<T> {
 
 impl<T: RealField + Copy> PendulumLink<T> {
     /// A link of mass `M` (kg) with its centre of mass `L` (m) from the joint, inertia `I` about
-    /// the joint axis (kg·m²) and gravity `g` (m/s², 0 for a horizontal joint axis).
+    /// the joint axis (kg·m²) and gravity `g` (m/s², 0 for a vertical joint axis).
     ///
-    /// Errors name the field: `mass_kg`, `com_distance_m`, `inertia_kg_m2` must be finite and
-    /// > 0, `gravity_m_s2` finite and ≥ 0. The inertia is not required to exceed `M L²` (the
+    /// Errors name the field: `mass_kg`, `com_distance_m` and `inertia_kg_m2` must be finite
+    /// and positive, `gravity_m_s2` finite and ≥ 0. The inertia is not required to exceed `M L²` (the
     /// parallel-axis bound for a rigid body): the paper's own Table 1 values break it, and the
     /// model is well posed without it.
     pub fn new(
