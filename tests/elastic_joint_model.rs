@@ -151,6 +151,31 @@ fn mass_and_bias_matches_the_separate_terms() {
 }
 
 #[test]
+fn block_forward_dynamics_matches_full_cholesky_solve() {
+    // The robot solves only the link block; the generic path factors the whole M.
+    fn check<P: Plant<f64, N, U>, const L: usize, const N: usize, const U: usize>(
+        plant: &P,
+        seed: u64,
+    ) {
+        let mut rng = Sampler::new(seed);
+        for _ in 0..20 {
+            let s = random_state::<L, N>(&mut rng);
+            let u: SVector<f64, U> = rng.vector(&[5.0; U]);
+            let (m, bias) = plant.mass_and_bias(&s.q, &s.qd);
+            let full = flex_dyn::nalgebra::Cholesky::new(m)
+                .expect("M SPD")
+                .solve(&(plant.input_map(&s.q) * u - bias));
+            let block = plant.forward_dynamics(&s.q, &s.qd, &u).expect("regular");
+            for i in 0..N {
+                assert_close(&format!("q̈[{i}]"), block[i], full[i], 1e-12, 1.0);
+            }
+        }
+    }
+    check::<_, 1, 2, 1>(&single_link(3.0, 0.7, 1.2, damped_joint(60.0, 0.8)), 9);
+    check::<_, 2, 4, 2>(&uneven_two_link(), 10);
+}
+
+#[test]
 fn damping_only_dissipates() {
     let plant = uneven_two_link();
     let mut rng = Sampler::new(8);

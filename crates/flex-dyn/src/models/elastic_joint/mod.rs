@@ -27,8 +27,8 @@ pub use single_link::{PendulumLink, SingleLinkElasticJoint};
 pub use two_link::{PlanarLinkParams, PlanarTwoLink, TwoLinkElasticJoint};
 
 use crate::validate::{non_negative, positive, Field};
-use crate::{ParamError, Plant};
-use nalgebra::{RealField, SMatrix, SVector};
+use crate::{DynamicsError, ParamError, Plant};
+use nalgebra::{Cholesky, RealField, SMatrix, SVector};
 
 /// Standard gravity used by the paper's examples (seed 004 Table 1 and §6.2), m/s².
 pub const PAPER_GRAVITY_M_S2: f64 = 9.8;
@@ -243,6 +243,30 @@ where
         SVector::from_fn(|i, _| self.joints.get(i).map(&f).unwrap_or_else(T::zero))
     }
 
+    /// `D(q₁)`, the link-row forces `C q̇₁ + g + B_l q̇₁ + z` and the motor-row forces
+    /// `B_m q̇₂ − z`, with `z = K (q₁ − q₂)`.
+    fn link_and_motor_forces(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> (
+        SMatrix<T, LINKS, LINKS>,
+        SVector<T, LINKS>,
+        SVector<T, LINKS>,
+    ) {
+        let (link, motor) = Self::split(q);
+        let (link_rate, motor_rate) = Self::split(qd);
+        let (link_mass, link_bias) = self.links.link_mass_and_bias(&link, &link_rate);
+        let z = self
+            .per_joint(|j| j.stiffness_nm_per_rad)
+            .component_mul(&(link - motor));
+        let link_damping = self.per_joint(|j| j.link_damping_nms_per_rad);
+        let motor_damping = self.per_joint(|j| j.motor_damping_nms_per_rad);
+        let link_force = link_bias + z + link_damping.component_mul(&link_rate);
+        let motor_force = motor_damping.component_mul(&motor_rate) - z;
+        (link_mass, link_force, motor_force)
+    }
+
     fn block_diagonal(
         link: &SMatrix<T, LINKS, LINKS>,
         motor: &SVector<T, LINKS>,
@@ -338,23 +362,27 @@ where
         q: &SVector<T, N>,
         qd: &SVector<T, N>,
     ) -> (SMatrix<T, N, N>, SVector<T, N>) {
-        let (link, motor) = Self::split(q);
-        let (link_rate, motor_rate) = Self::split(qd);
-        let (link_mass, link_bias) = self.links.link_mass_and_bias(&link, &link_rate);
-        let stiffness = self.per_joint(|j| j.stiffness_nm_per_rad);
-        let z = stiffness.component_mul(&(link - motor));
-        let link_force = link_bias
-            + z
-            + self
-                .per_joint(|j| j.link_damping_nms_per_rad)
-                .component_mul(&link_rate);
-        let motor_force = self
-            .per_joint(|j| j.motor_damping_nms_per_rad)
-            .component_mul(&motor_rate)
-            - z;
+        let (link_mass, link_force, motor_force) = self.link_and_motor_forces(q, qd);
         (
             Self::block_diagonal(&link_mass, &self.per_joint(|j| j.motor_inertia_kg_m2)),
             Self::join(&link_force, &motor_force),
         )
+    }
+
+    /// Block solve: `M = diag(D(q₁), J)` with `J` diagonal, so only the `LINKS × LINKS` link
+    /// block needs a Cholesky factorization; the motor rows are `q̈₂ = J⁻¹ (u − B_m q̇₂ + z)`.
+    fn forward_dynamics(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        u: &SVector<T, LINKS>,
+    ) -> Result<SVector<T, N>, DynamicsError> {
+        let (link_mass, link_force, motor_force) = self.link_and_motor_forces(q, qd);
+        let link_accel = Cholesky::new(link_mass)
+            .map(|factor| factor.solve(&(-link_force)))
+            .ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
+        let motor_accel =
+            (u - motor_force).component_div(&self.per_joint(|j| j.motor_inertia_kg_m2));
+        Ok(Self::join(&link_accel, &motor_accel))
     }
 }
