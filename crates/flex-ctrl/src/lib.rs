@@ -6,6 +6,7 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod law;
+pub mod laws;
 pub mod trajectory;
 
 pub use law::{ControlLaw, Output, TorqueLimits};

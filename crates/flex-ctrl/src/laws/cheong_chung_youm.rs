@@ -1,0 +1,312 @@
+//! Cartesian nonlinear PD for multi-link flexible arms (Cheong–Chung–Youm, "Cartesian space
+//! nonlinear PD control for the multi-link flexible manipulators"; seed 000), on a planar
+//! two-joint arm moving in the horizontal plane (the paper assumes G(q) = 0).
+//!
+//! Errors in the task space (seed 000 §3, signs resolved as below):
+//!
+//! ```text
+//! e₀ = x_d − x₀      rigid-tip error,  x₀ = h(θ, 0)  (forward kinematics of the joint encoders)
+//! e  = x_d − x       real-tip error,   x  = h(θ, v)  (measured: camera, PSD, tip sensor)
+//! ẽ  = e₀ − e = x − x₀                 real tip minus rigid tip
+//! ```
+//!
+//! - Regulation, Theorem 1 / eq. 5: `τ = J_θᵀ [K_p e₀ + K_p S̄(ẽ, ε e₀) − K_v J_θ θ̇]`;
+//! - Tracking, Theorem 2 / eq. 6:
+//!   `τ = J_θᵀ [Λ ẍ_d + Γ ẋ_d + K_p e₀ + K_p S̄(ẽ, ε e₀) + K_v ė₀]`, `ė₀ = ẋ_d − J_θ θ̇`,
+//!   with Λ = J_θ⁻ᵀ M_rr J_θ⁻¹ and Γ = J_θ⁻ᵀ (C_rr − M_rr J_θ⁻¹ J̇_θ) J_θ⁻¹ of the rigid arm
+//!   (eq. 4: flexible coordinates fixed to zero). Eq. 5 is eq. 6 with ẋ_d = ẍ_d = 0, so one
+//!   law serves both: a constant [`CartesianReference`] gives eq. 5 exactly.
+//!
+//! The vector saturation (seed 000 §3), element by element, with 0 ≤ ε < 1:
+//!
+//! ```text
+//! S̄(a_i, ε b_i) = sgn(a_i) ε |b_i|   if |a_i| > ε |b_i|
+//!               = a_i              if |a_i| ≤ ε |b_i|
+//! ```
+//!
+//! i.e. a_i clipped to the interval [−ε|b_i|, ε|b_i|], whose width shrinks with the rigid-tip
+//! error itself: the deflection feedback can never exceed ε times the proportional term, which
+//! is what keeps the Lyapunov function of Theorem 1 positive definite. ε = 0 gives the plain
+//! Cartesian PD on the rigid tip.
+//!
+//! **Rigid versus real tip.** The stabilizing PD acts on the rigid tip x₀ (collocated with the
+//! joint torques, so the proof of Theorem 1 goes through: ė₀ = −J_θ θ̇); the real tip x enters
+//! only through the saturated difference ẽ = x − x₀. J_θ is therefore the Jacobian of the
+//! *rigid* kinematics, ∂h(θ, 0)/∂θ, and the damping acts on ẋ₀ = J_θ θ̇ — the law needs no rate
+//! of the tip or of the strain gauges (the paper's concluding remark).
+//!
+//! **Sensors on hardware:** joint encoders (θ), joint rates (θ̇), and the real tip position
+//! x (a camera or tip sensor, or x reconstructed from strain gauges as the paper suggests).
+//!
+//! **Sign typo resolved.** The paper prints e₀ = x₀ − x_d, e = x − x_d together with
+//! ẽ = e₀ − e = x − x₀, which contradict each other (e₀ − e = x₀ − x with those definitions),
+//! and with them eq. 5 would feed the position error back with the wrong sign and eq. 6's
+//! `+K_v ė₀` would be negative damping. With e₀ = x_d − x₀ and e = x_d − x, ẽ = e₀ − e = x − x₀
+//! holds as printed, eq. 5 and eq. 6 hold as printed, and the proof's
+//! V̇ = −θ̇ᵀ J_θᵀ K_v J_θ θ̇ − v̇ᵀ D v̇ follows; that is the reading implemented.
+
+use crate::{ControlLaw, Output, TorqueLimits};
+use flex_dyn::models::flexible_link::FlexibleLinkArm;
+use flex_dyn::{ParamError, Plant};
+use nalgebra::{RealField, SVector, Vector2};
+
+/// Desired tip position and its first two derivatives at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct CartesianReference<T> {
+    /// x_d (m).
+    pub position_m: Vector2<T>,
+    /// ẋ_d (m/s).
+    pub velocity_m_s: Vector2<T>,
+    /// ẍ_d (m/s²).
+    pub acceleration_m_s2: Vector2<T>,
+}
+
+impl<T: RealField + Copy> CartesianReference<T> {
+    /// A set point: x_d constant, ẋ_d = ẍ_d = 0 (Theorem 1, eq. 5).
+    pub fn set_point(position_m: Vector2<T>) -> Self {
+        Self {
+            position_m,
+            velocity_m_s: Vector2::zeros(),
+            acceleration_m_s2: Vector2::zeros(),
+        }
+    }
+}
+
+/// A source of [`CartesianReference`]s: the law samples it at every update (bounded work is
+/// the implementor's duty).
+pub trait CartesianPath<T> {
+    /// The reference at time `t` (s).
+    fn sample(&self, t: T) -> CartesianReference<T>;
+}
+
+impl<T: RealField + Copy> CartesianPath<T> for CartesianReference<T> {
+    fn sample(&self, _t: T) -> CartesianReference<T> {
+        *self
+    }
+}
+
+/// A path given by a function of time (a trajectory generator's closure).
+#[derive(Debug, Clone, Copy)]
+pub struct PathFn<F>(pub F);
+
+impl<T, F: Fn(T) -> CartesianReference<T>> CartesianPath<T> for PathFn<F> {
+    fn sample(&self, t: T) -> CartesianReference<T> {
+        (self.0)(t)
+    }
+}
+
+/// What the law reads on hardware.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TipSensors<T: RealField + Copy> {
+    /// Joint angles θ (rad), from the joint encoders.
+    pub theta_rad: Vector2<T>,
+    /// Joint rates θ̇ (rad/s).
+    pub theta_rate_rad_s: Vector2<T>,
+    /// Real (deformed) tip position x (m), from a tip sensor.
+    pub tip_position_m: Vector2<T>,
+}
+
+/// Gains of eq. 5–6: diagonal K_p (N/m), K_v (N s/m), and the saturation factor ε.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct CartesianGains<T> {
+    /// Diagonal of K_p (N/m), > 0.
+    pub kp_n_m: Vector2<T>,
+    /// Diagonal of K_v (N s/m), > 0.
+    pub kv_n_s_m: Vector2<T>,
+    /// Saturation factor ε, 0 ≤ ε < 1 (the paper asks 0 < ε < 1; 0 switches the deflection
+    /// feedback off).
+    pub epsilon: T,
+}
+
+/// The terms of one update.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CheongChungYoumTerms<T: RealField + Copy> {
+    /// J_θᵀ (Λ ẍ_d + Γ ẋ_d) (N m); zero for a set point.
+    pub feedforward: Vector2<T>,
+    /// J_θᵀ K_p e₀ (N m).
+    pub proportional: Vector2<T>,
+    /// J_θᵀ K_p S̄(ẽ, ε e₀) (N m).
+    pub saturation: Vector2<T>,
+    /// J_θᵀ K_v ė₀ (N m).
+    pub derivative: Vector2<T>,
+    /// e₀ = x_d − x₀ (m).
+    pub rigid_tip_error_m: Vector2<T>,
+    /// ẽ = x − x₀ (m).
+    pub tip_difference_m: Vector2<T>,
+    /// S̄(ẽ, ε e₀) (m).
+    pub saturated_difference_m: Vector2<T>,
+    /// False when J_θ was singular and the feedforward had to be dropped (only matters when
+    /// ẋ_d or ẍ_d is non-zero).
+    pub feedforward_available: bool,
+}
+
+/// The vector saturation S̄(a, ε b) of seed 000 §3: a_i clipped to [−ε|b_i|, ε|b_i|].
+pub fn vector_saturation<T: RealField + Copy>(
+    a: &Vector2<T>,
+    epsilon: T,
+    b: &Vector2<T>,
+) -> Vector2<T> {
+    a.zip_map(b, |ai, bi| {
+        let bound = epsilon * bi.abs();
+        if ai.abs() > bound {
+            // sgn(a_i) ε |b_i|
+            if ai > T::zero() {
+                bound
+            } else {
+                -bound
+            }
+        } else {
+            ai
+        }
+    })
+}
+
+/// The Cartesian nonlinear PD of seed 000 (eq. 5 / eq. 6) for a planar two-joint flexible
+/// arm with M modes per link, following the reference `R`. Holds a model copy for the rigid
+/// kinematics x₀, J_θ, J̇_θ and the rigid dynamics M_rr, C_rr of the feedforward.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheongChungYoum<T: RealField + Copy, const M: usize, const N: usize, R> {
+    arm: FlexibleLinkArm<T, 2, M, N>,
+    gains: CartesianGains<T>,
+    reference: R,
+    limits: TorqueLimits<T, 2>,
+}
+
+fn check_gain<T: RealField + Copy>(field: &'static str, v: &Vector2<T>) -> Result<(), ParamError> {
+    for (i, x) in v.iter().enumerate() {
+        if !(x.is_finite() && *x > T::zero()) {
+            return Err(ParamError {
+                field,
+                index: Some(i),
+                group: "gains",
+                requirement: "must be finite and > 0",
+                value: x.to_subset().unwrap_or(f64::NAN),
+            });
+        }
+    }
+    Ok(())
+}
+
+impl<T: RealField + Copy, const M: usize, const N: usize, R: CartesianPath<T>>
+    CheongChungYoum<T, M, N, R>
+{
+    /// Configures the law. Rejects non-positive or non-finite gains and ε outside [0, 1).
+    pub fn new(
+        arm: FlexibleLinkArm<T, 2, M, N>,
+        gains: CartesianGains<T>,
+        reference: R,
+        limits: TorqueLimits<T, 2>,
+    ) -> Result<Self, ParamError> {
+        check_gain("kp_n_m", &gains.kp_n_m)?;
+        check_gain("kv_n_s_m", &gains.kv_n_s_m)?;
+        let e = gains.epsilon;
+        if !(e.is_finite() && e >= T::zero() && e < T::one()) {
+            return Err(ParamError {
+                field: "epsilon",
+                index: None,
+                group: "gains",
+                requirement: "must be in [0, 1)",
+                value: e.to_subset().unwrap_or(f64::NAN),
+            });
+        }
+        Ok(Self {
+            arm,
+            gains,
+            reference,
+            limits,
+        })
+    }
+
+    /// The gains.
+    pub fn gains(&self) -> &CartesianGains<T> {
+        &self.gains
+    }
+
+    /// The reference the law follows.
+    pub fn reference(&self) -> &R {
+        &self.reference
+    }
+
+    /// The model copy the law uses.
+    pub fn arm(&self) -> &FlexibleLinkArm<T, 2, M, N> {
+        &self.arm
+    }
+
+    /// (θ, 0) and (θ̇, 0) as generalized coordinates.
+    fn rigid(theta: &Vector2<T>) -> SVector<T, N> {
+        SVector::from_fn(|k, _| if k < 2 { theta[k] } else { T::zero() })
+    }
+
+    /// J_θᵀ (Λ ẍ_d + Γ ẋ_d) = M_rr θ̈* + C_rr(θ, θ̇) θ̇* with θ̇* = J_θ⁻¹ ẋ_d and
+    /// θ̈* = J_θ⁻¹ (ẍ_d − J̇_θ θ̇*): eq. 4's Λ and Γ multiplied out, so that only J_θ (2 × 2) is
+    /// inverted. C_rr(θ, θ̇) y and J̇_θ(θ̇) y are the symmetric bilinear forms whose
+    /// quadratic forms the model provides (c(q, q̇) = C q̇ with Christoffel C, J̇ q̇), recovered
+    /// by polarization: B(a, y) = [Q(a + y) − Q(a − y)] / 4. None when J_θ is singular.
+    fn feedforward(
+        &self,
+        q0: &SVector<T, N>,
+        theta_rate: &Vector2<T>,
+        jac: &nalgebra::Matrix2<T>,
+        r: &CartesianReference<T>,
+    ) -> Option<Vector2<T>> {
+        let inv = jac.try_inverse()?;
+        let quarter = nalgebra::convert::<f64, T>(0.25);
+        let rate_star = inv * r.velocity_m_s;
+        let plus = Self::rigid(&(theta_rate + rate_star));
+        let minus = Self::rigid(&(theta_rate - rate_star));
+        let nu_plus = self.arm.rigid_tip_kinematics(q0, &plus).velocity_product;
+        let nu_minus = self.arm.rigid_tip_kinematics(q0, &minus).velocity_product;
+        let jdot_rate_star = (nu_plus - nu_minus) * quarter;
+        let acc_star = inv * (r.acceleration_m_s2 - jdot_rate_star);
+        let c_plus = self.arm.velocity_forces(q0, &plus);
+        let c_minus = self.arm.velocity_forces(q0, &minus);
+        let c_rr = (c_plus - c_minus).fixed_rows::<2>(0) * quarter;
+        let m_rr = self.arm.mass_matrix(q0).fixed_view::<2, 2>(0, 0).into_owned();
+        Some(m_rr * acc_star + c_rr)
+    }
+}
+
+impl<T: RealField + Copy, const M: usize, const N: usize, R: CartesianPath<T>> ControlLaw<T, 2>
+    for CheongChungYoum<T, M, N, R>
+{
+    type Sensors = TipSensors<T>;
+    type State = ();
+    type Terms = CheongChungYoumTerms<T>;
+
+    fn initial_state(&self) {}
+
+    fn update(&self, _state: &mut (), t: T, s: &Self::Sensors) -> Output<T, 2, Self::Terms> {
+        let q0 = Self::rigid(&s.theta_rad);
+        let kin = self
+            .arm
+            .rigid_tip_kinematics(&q0, &Self::rigid(&s.theta_rate_rad_s));
+        let jac = FlexibleLinkArm::<T, 2, M, N>::joint_columns(&kin.jacobian);
+        let r = self.reference.sample(t);
+        let e0 = r.position_m - kin.position;
+        let e_tilde = s.tip_position_m - kin.position;
+        let e0_dot = r.velocity_m_s - jac * s.theta_rate_rad_s;
+        let sat = vector_saturation(&e_tilde, self.gains.epsilon, &e0);
+        let kp = &self.gains.kp_n_m;
+        let jt = jac.transpose();
+        let proportional = jt * kp.component_mul(&e0);
+        let saturation = jt * kp.component_mul(&sat);
+        let derivative = jt * self.gains.kv_n_s_m.component_mul(&e0_dot);
+        let ff = self.feedforward(&q0, &s.theta_rate_rad_s, &jac, &r);
+        let feedforward = ff.unwrap_or_else(Vector2::zeros);
+        self.limits.output(
+            feedforward + proportional + saturation + derivative,
+            CheongChungYoumTerms {
+                feedforward,
+                proportional,
+                saturation,
+                derivative,
+                rigid_tip_error_m: e0,
+                tip_difference_m: e_tilde,
+                saturated_difference_m: sat,
+                feedforward_available: ff.is_some(),
+            },
+        )
+    }
+}

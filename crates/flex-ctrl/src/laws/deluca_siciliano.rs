@@ -1,0 +1,329 @@
+//! Joint PD + gravity feedforward for flexible-link arms under gravity (De Luca–Siciliano,
+//! "Regulation of flexible arms under gravity", IEEE T-RA 9(4), 1993; seed 001).
+//!
+//! - [`GravityCompensation::Constant`], eq. 8–9:
+//!   `u = K_P (θ_des − θ) − K_D θ̇ + g_θ(θ_des, δ_des)`, `δ_des = −K⁻¹ g_δ(θ_des)`. The
+//!   feedforward is a constant computed once from the model at configuration time. On hardware
+//!   the law reads only the joint encoders and the joint rates (tachometers or differentiated
+//!   encoders): no feedback from the link deflections.
+//! - [`GravityCompensation::Configuration`], eq. 30:
+//!   `u = K_P (θ_des − θ) − K_D θ̇ + g_θ(θ, δ)`: gravity compensated at the measured
+//!   configuration, which needs the modal deflections δ too — on hardware from strain gauges
+//!   at the link bases turned into modal coordinates.
+//! - [`tip_set_point`], eq. 31: the θ_des that puts the statically deflected tip,
+//!   `kin(θ, −K⁻¹ g_δ(θ))`, on a desired point, by Newton's method with a fixed iteration count.
+//!
+//! The paper's stability conditions (12)–(15) — λ_min(K_P) and λ_min(K) above the gravity
+//! gradient bound α — are sufficient only and not checked here; gains are only required to be
+//! positive (K_P > 0, K_D > 0).
+
+use crate::{ControlLaw, Output, TorqueLimits};
+use core::fmt;
+use flex_dyn::models::flexible_link::FlexibleLinkArm;
+use flex_dyn::{ParamError, Plant};
+use nalgebra::{Matrix2, RealField, SMatrix, SVector, Vector2};
+
+fn cst<T: RealField + Copy>(x: f64) -> T {
+    nalgebra::convert::<f64, T>(x)
+}
+
+/// Which gravity term the PD is completed with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum GravityCompensation {
+    /// Constant feedforward `g_θ(θ_des, δ_des)` (seed 001 eq. 8–9): joint sensors only.
+    Constant,
+    /// Gravity at the measured configuration `g_θ(θ, δ)` (seed 001 eq. 30): needs δ.
+    Configuration,
+}
+
+/// What the law reads: joint angles and rates, and the modal link deflections (used only by
+/// [`GravityCompensation::Configuration`]; ignored, and may be left zero, otherwise).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointSensors<T: RealField + Copy, const L: usize, const M: usize> {
+    /// Joint angles θ (rad), from the joint encoders.
+    pub theta_rad: SVector<T, L>,
+    /// Joint rates θ̇ (rad/s).
+    pub theta_rate_rad_s: SVector<T, L>,
+    /// Modal deflections δ (m): column i holds δ_i1 … δ_iM of link i, as strain gauges at the
+    /// link bases reconstruct them.
+    pub deflection_m: SMatrix<T, M, L>,
+}
+
+impl<T: RealField + Copy, const L: usize, const M: usize> JointSensors<T, L, M> {
+    /// Ideal sensors read from generalized coordinates `q = (θ, δ₁₁ … δ_LM)` and rates laid out
+    /// as in [`FlexibleLinkArm`] (a simulation helper: entries beyond `q`'s length read 0).
+    pub fn from_coordinates<const N: usize>(q: &SVector<T, N>, qd: &SVector<T, N>) -> Self {
+        let at = |v: &SVector<T, N>, k: usize| v.get(k).copied().unwrap_or_else(T::zero);
+        Self {
+            theta_rad: SVector::from_fn(|i, _| at(q, i)),
+            theta_rate_rad_s: SVector::from_fn(|i, _| at(qd, i)),
+            deflection_m: SMatrix::from_fn(|j, i| at(q, L + i * M + j)),
+        }
+    }
+}
+
+/// The terms of one update, each in N m per joint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DeLucaSicilianoTerms<T: RealField + Copy, const L: usize> {
+    /// K_P (θ_des − θ).
+    pub proportional: SVector<T, L>,
+    /// −K_D θ̇.
+    pub derivative: SVector<T, L>,
+    /// g_θ(θ_des, δ_des) (eq. 8) or g_θ(θ, δ) (eq. 30).
+    pub gravity: SVector<T, L>,
+}
+
+/// The joint PD+ regulator of seed 001 (eq. 8 or eq. 30) for an L-link flexible arm with M
+/// modes per link. Holds a copy of the arm model for the gravity terms.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeLucaSiciliano<T: RealField + Copy, const L: usize, const M: usize, const N: usize> {
+    arm: FlexibleLinkArm<T, L, M, N>,
+    kp: SVector<T, L>,
+    kd: SVector<T, L>,
+    theta_des: SVector<T, L>,
+    q_des: SVector<T, N>,
+    feedforward: SVector<T, L>,
+    compensation: GravityCompensation,
+    limits: TorqueLimits<T, L>,
+}
+
+fn check_positive<T: RealField + Copy, const L: usize>(
+    field: &'static str,
+    v: &SVector<T, L>,
+) -> Result<(), ParamError> {
+    for (i, x) in v.iter().enumerate() {
+        if !(x.is_finite() && *x > T::zero()) {
+            return Err(ParamError {
+                field,
+                index: Some(i),
+                group: "",
+                requirement: "must be finite and > 0",
+                value: x.to_subset().unwrap_or(f64::NAN),
+            });
+        }
+    }
+    Ok(())
+}
+
+impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
+    DeLucaSiciliano<T, L, M, N>
+{
+    /// Configures the law: diagonal gains `kp` (N m/rad) and `kd` (N m s/rad), both > 0, the
+    /// joint set point `theta_des_rad`, and computes δ_des = −K⁻¹ g_δ(θ_des) (eq. 9) and the
+    /// constant feedforward g_θ(θ_des, δ_des) from the model once.
+    pub fn new(
+        arm: FlexibleLinkArm<T, L, M, N>,
+        kp: SVector<T, L>,
+        kd: SVector<T, L>,
+        theta_des_rad: SVector<T, L>,
+        compensation: GravityCompensation,
+        limits: TorqueLimits<T, L>,
+    ) -> Result<Self, ParamError> {
+        check_positive("kp", &kp)?;
+        check_positive("kd", &kd)?;
+        for (i, x) in theta_des_rad.iter().enumerate() {
+            if !x.is_finite() {
+                return Err(ParamError {
+                    field: "theta_des_rad",
+                    index: Some(i),
+                    group: "",
+                    requirement: "must be finite",
+                    value: x.to_subset().unwrap_or(f64::NAN),
+                });
+            }
+        }
+        let q_des = arm.static_configuration(&embed(&theta_des_rad));
+        let feedforward = arm.gravity_forces(&q_des).fixed_rows::<L>(0).into_owned();
+        Ok(Self {
+            arm,
+            kp,
+            kd,
+            theta_des: theta_des_rad,
+            q_des,
+            feedforward,
+            compensation,
+            limits,
+        })
+    }
+
+    /// The joint set point θ_des (rad).
+    pub fn theta_des(&self) -> &SVector<T, L> {
+        &self.theta_des
+    }
+
+    /// The desired configuration q_des = (θ_des, δ_des) with δ_des from eq. 9.
+    pub fn q_des(&self) -> &SVector<T, N> {
+        &self.q_des
+    }
+
+    /// The constant feedforward g_θ(θ_des, δ_des) of eq. 8 (N m).
+    pub fn feedforward(&self) -> &SVector<T, L> {
+        &self.feedforward
+    }
+
+    /// The model copy the law uses.
+    pub fn arm(&self) -> &FlexibleLinkArm<T, L, M, N> {
+        &self.arm
+    }
+}
+
+/// θ in the first L entries of an N-vector, zeros below.
+fn embed<T: RealField + Copy, const L: usize, const N: usize>(
+    theta: &SVector<T, L>,
+) -> SVector<T, N> {
+    SVector::from_fn(|k, _| if k < L { theta[k] } else { T::zero() })
+}
+
+impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize> ControlLaw<T, L>
+    for DeLucaSiciliano<T, L, M, N>
+{
+    type Sensors = JointSensors<T, L, M>;
+    type State = ();
+    type Terms = DeLucaSicilianoTerms<T, L>;
+
+    fn initial_state(&self) {}
+
+    fn update(&self, _state: &mut (), _t: T, s: &Self::Sensors) -> Output<T, L, Self::Terms> {
+        let proportional = self.kp.component_mul(&(self.theta_des - s.theta_rad));
+        let derivative = -self.kd.component_mul(&s.theta_rate_rad_s);
+        let gravity = match self.compensation {
+            GravityCompensation::Constant => self.feedforward,
+            GravityCompensation::Configuration => {
+                let mut q = embed::<T, L, N>(&s.theta_rad);
+                for i in 0..L {
+                    for j in 0..M {
+                        q[L + i * M + j] = s.deflection_m[(j, i)];
+                    }
+                }
+                self.arm.gravity_forces(&q).fixed_rows::<L>(0).into_owned()
+            }
+        };
+        self.limits.output(
+            proportional + derivative + gravity,
+            DeLucaSicilianoTerms {
+                proportional,
+                derivative,
+                gravity,
+            },
+        )
+    }
+}
+
+/// Newton iterations of [`tip_set_point`]: fixed, so configuration time is bounded too.
+/// Quadratic convergence makes 30 far more than the arm's workspace needs from any guess on
+/// the right elbow branch; the residual is checked at the end.
+pub const TIP_SET_POINT_ITERATIONS: usize = 30;
+
+/// Largest Newton step (rad, Euclidean norm): keeps the iterate on the elbow branch of the
+/// initial guess instead of jumping across the workspace when the Jacobian is nearly singular.
+const MAX_STEP_RAD: f64 = 0.5;
+
+/// The solution of seed 001 eq. 31.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TipSetPoint<T: RealField + Copy, const N: usize> {
+    /// θ_des (rad).
+    pub theta_rad: Vector2<T>,
+    /// The static configuration (θ_des, −K⁻¹ g_δ(θ_des)).
+    pub q: SVector<T, N>,
+    /// |kin(θ_des, δ_des) − p_des| (m) after the last iteration.
+    pub residual_m: T,
+}
+
+/// Why [`tip_set_point`] failed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SetPointError {
+    /// The Jacobian of eq. 31 was singular (arm stretched or folded) at the given iteration.
+    SingularJacobian {
+        /// Newton iteration (0-based).
+        iteration: usize,
+    },
+    /// The residual after [`TIP_SET_POINT_ITERATIONS`] iterations exceeded the tolerance
+    /// (target out of reach, or the guess on a branch that does not reach it).
+    NotConverged {
+        /// Final residual (m).
+        residual_m: f64,
+    },
+    /// The target, guess or tolerance was not finite, or the tolerance not > 0.
+    BadInput,
+}
+
+impl fmt::Display for SetPointError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::SingularJacobian { iteration } => {
+                write!(f, "tip set point: singular Jacobian at iteration {iteration}")
+            }
+            Self::NotConverged { residual_m } => write!(
+                f,
+                "tip set point: residual {residual_m} m after {TIP_SET_POINT_ITERATIONS} iterations"
+            ),
+            Self::BadInput => write!(f, "tip set point: non-finite target/guess or bad tolerance"),
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for SetPointError {}
+
+/// Solves seed 001 eq. 31, `kin(θ, −K⁻¹ g_δ(θ)) = p_des`, for the joint set point of a planar
+/// two-link flexible arm: the θ_des at which the arm, deflected by gravity at rest, has its
+/// real tip at `p_des_m`. Newton's method on the model with [`TIP_SET_POINT_ITERATIONS`]
+/// iterations (fixed work), from `theta_guess_rad`, whose elbow sign chooses the branch. The
+/// Jacobian is J_θ + J_δ ∂δ_eq/∂θ, the last factor by central differences of the static
+/// deflection. Fails unless the final residual is ≤ `tolerance_m`. Configuration-time only.
+pub fn tip_set_point<T: RealField + Copy, const M: usize, const N: usize>(
+    arm: &FlexibleLinkArm<T, 2, M, N>,
+    p_des_m: Vector2<T>,
+    theta_guess_rad: Vector2<T>,
+    tolerance_m: T,
+) -> Result<TipSetPoint<T, N>, SetPointError> {
+    let finite = p_des_m.iter().chain(theta_guess_rad.iter()).all(|x| x.is_finite());
+    if !finite || !(tolerance_m.is_finite() && tolerance_m > T::zero()) {
+        return Err(SetPointError::BadInput);
+    }
+    let q_of = |theta: &Vector2<T>| arm.static_configuration(&embed(theta));
+    let h = T::default_epsilon().sqrt() * cst::<T>(10.0);
+    let max_step = cst::<T>(MAX_STEP_RAD);
+    let mut theta = theta_guess_rad;
+    for iteration in 0..TIP_SET_POINT_ITERATIONS {
+        let q = q_of(&theta);
+        let kin = arm.tip_kinematics(&q, &SVector::zeros());
+        let residual = kin.position - p_des_m;
+        let mut jac = Matrix2::<T>::zeros();
+        for a in 0..2 {
+            let mut tp = theta;
+            let mut tm = theta;
+            tp[a] += h;
+            tm[a] -= h;
+            // ∂q_eq/∂θ_a = (e_a, ∂δ_eq/∂θ_a): its joint rows are exact (unit vector), so the
+            // product gives J_θ e_a + J_δ ∂δ_eq/∂θ_a in one go.
+            let dq = (q_of(&tp) - q_of(&tm)) / (h + h);
+            let col = kin.jacobian * dq;
+            jac.set_column(a, &col);
+        }
+        let step = jac
+            .try_inverse()
+            .map(|inv| -(inv * residual))
+            .ok_or(SetPointError::SingularJacobian { iteration })?;
+        let norm = step.norm();
+        theta += if norm > max_step {
+            step * (max_step / norm)
+        } else {
+            step
+        };
+    }
+    let q = q_of(&theta);
+    let residual_m = (arm.tip_position(&q) - p_des_m).norm();
+    if residual_m.is_finite() && residual_m <= tolerance_m {
+        Ok(TipSetPoint {
+            theta_rad: theta,
+            q,
+            residual_m,
+        })
+    } else {
+        Err(SetPointError::NotConverged {
+            residual_m: residual_m.to_subset().unwrap_or(f64::NAN),
+        })
+    }
+}
