@@ -48,7 +48,10 @@ fn start() -> State<f64, 6> {
     ]))
 }
 
-fn simulate(law: &Law, seconds: f64) -> Trace<f64, 6, 2, <Law as flex_ctrl::ControlLaw<f64, 2>>::Terms> {
+fn simulate(
+    law: &Law,
+    seconds: f64,
+) -> Trace<f64, 6, 2, <Law as flex_ctrl::ControlLaw<f64, 2>>::Terms> {
     let trace = run(
         &paper_arm(),
         law,
@@ -61,12 +64,20 @@ fn simulate(law: &Law, seconds: f64) -> Trace<f64, 6, 2, <Law as flex_ctrl::Cont
             steps: (seconds * 1000.0).round() as usize,
         },
     );
-    assert!(trace.diverged_at.is_none(), "diverged at {:?}", trace.diverged_at);
+    assert!(
+        trace.diverged_at.is_none(),
+        "diverged at {:?}",
+        trace.diverged_at
+    );
     trace
 }
 
 /// Largest joint error (rad) and largest modal error (m) against q_des from time `from_s` on.
-fn errors_from(trace: &Trace<f64, 6, 2, impl Copy>, q_des: &SVector<f64, 6>, from_s: f64) -> (f64, f64) {
+fn errors_from(
+    trace: &Trace<f64, 6, 2, impl Copy>,
+    q_des: &SVector<f64, 6>,
+    from_s: f64,
+) -> (f64, f64) {
     let mut joint: f64 = 0.0;
     let mut modal: f64 = 0.0;
     for (t, s) in trace.t.iter().zip(&trace.state) {
@@ -99,7 +110,11 @@ fn desired_deflection_is_the_static_deflection_of_eq_9() {
     let printed = [-0.15, -0.0045, -0.0056, -0.000076];
     for k in 0..4 {
         let rel = (q_des[k + 2] - printed[k]).abs() / printed[k].abs();
-        println!("δ_des[{k}] = {:.6e} (paper {:e}, rel {rel:.3})", q_des[k + 2], printed[k]);
+        println!(
+            "δ_des[{k}] = {:.6e} (paper {:e}, rel {rel:.3})",
+            q_des[k + 2],
+            printed[k]
+        );
     }
     // The feedforward is the model's gravity at q_des, and it balances the elastic forces
     // on the modal rows there (eq. 9): K δ_des + g_δ(θ_des) = 0.
@@ -116,7 +131,12 @@ fn desired_deflection_is_the_static_deflection_of_eq_9() {
     // `static_deflection_at_minus_45_degrees` and docs/paper-notes.md.
     for k in 2..4 {
         let rel = (q_des[k + 2] - printed[k]).abs() / printed[k].abs();
-        assert!(rel < 0.01, "δ_des[{k}] = {} vs printed {}", q_des[k + 2], printed[k]);
+        assert!(
+            rel < 0.01,
+            "δ_des[{k}] = {} vs printed {}",
+            q_des[k + 2],
+            printed[k]
+        );
     }
     assert!((q_des[2] - -0.16590).abs() < 1e-4 && (q_des[3] - -0.0060799).abs() < 1e-6);
 }
@@ -140,7 +160,10 @@ fn eq_8_reaches_the_desired_state_well_within_2_s() {
     assert!(m4 < 1e-3, "modal error from 4 s: {m4}");
     // Steady state: the constant torques balance gravity at q_des.
     let u_end = trace.torque[trace.torque.len() - 1];
-    assert!((u_end - l.feedforward()).abs().max() < 1e-3, "u_end = {u_end}");
+    assert!(
+        (u_end - l.feedforward()).abs().max() < 1e-3,
+        "u_end = {u_end}"
+    );
 }
 
 #[test]
@@ -164,9 +187,18 @@ fn eq_30_regulates_too_with_a_lower_initial_torque_peak() {
     );
     // Same equilibrium, a little slower than eq. 8 (the lower initial push): at 2 s the joint
     // error is still 0.67°, so the 0.5° band is met from 3 s on (see docs/paper-notes.md).
-    assert!(j2 > deg(0.5), "eq. 30 now meets the 2 s band: update the notes ({j2})");
-    assert!(j3 < deg(0.5) && m3 < 1e-2, "eq. 30 did not regulate by 3 s: {j3}, {m3}");
-    assert!(peak_b < peak_a, "eq. 30 peak {peak_b} not below eq. 8's {peak_a}");
+    assert!(
+        j2 > deg(0.5),
+        "eq. 30 now meets the 2 s band: update the notes ({j2})"
+    );
+    assert!(
+        j3 < deg(0.5) && m3 < 1e-2,
+        "eq. 30 did not regulate by 3 s: {j3}, {m3}"
+    );
+    assert!(
+        peak_b < peak_a,
+        "eq. 30 peak {peak_b} not below eq. 8's {peak_a}"
+    );
     // At the vertical start g_θ(q(0)) = 0, so eq. 30 starts with the bare P term.
     assert!((u0b - Vector2::new(18.0 * deg(45.0), 0.0)).abs().max() < 1e-12);
 }
@@ -191,7 +223,11 @@ fn eq_31_tip_set_point_is_reached_in_closed_loop() {
     assert!(sp.theta_rad[1] > 0.0, "stayed on the branch of the guess");
     // The rigid kinematics at θ_des would miss: gravity sag matters.
     let rigid = arm.rigid_tip_kinematics(&sp.q, &SVector::zeros()).position;
-    assert!((rigid - p_des).norm() > 1e-3, "sag {}", (rigid - p_des).norm());
+    assert!(
+        (rigid - p_des).norm() > 1e-3,
+        "sag {}",
+        (rigid - p_des).norm()
+    );
 
     // Other branch from an elbow-down guess.
     let other = tip_set_point(&arm, p_des, Vector2::new(deg(0.0), deg(-60.0)), 1e-10)
@@ -209,7 +245,10 @@ fn eq_31_tip_set_point_is_reached_in_closed_loop() {
     let l = law(sp.theta_rad, GravityCompensation::Constant);
     let trace = simulate(&l, 6.0);
     let tip_end = arm.tip_position(&trace.final_state.q);
-    println!("closed loop to eq. 31 set point: final tip error {:.2e} m", (tip_end - p_des).norm());
+    println!(
+        "closed loop to eq. 31 set point: final tip error {:.2e} m",
+        (tip_end - p_des).norm()
+    );
     assert!((tip_end - p_des).norm() < 1e-4, "tip ended {tip_end}");
 }
 

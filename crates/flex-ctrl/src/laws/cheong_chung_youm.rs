@@ -263,7 +263,11 @@ impl<T: RealField + Copy, const M: usize, const N: usize, R: CartesianPath<T>>
         let c_plus = self.arm.velocity_forces(q0, &plus);
         let c_minus = self.arm.velocity_forces(q0, &minus);
         let c_rr = (c_plus - c_minus).fixed_rows::<2>(0) * quarter;
-        let m_rr = self.arm.mass_matrix(q0).fixed_view::<2, 2>(0, 0).into_owned();
+        let m_rr = self
+            .arm
+            .mass_matrix(q0)
+            .fixed_view::<2, 2>(0, 0)
+            .into_owned();
         Some(m_rr * acc_star + c_rr)
     }
 }

@@ -252,7 +252,10 @@ impl fmt::Display for SetPointError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::SingularJacobian { iteration } => {
-                write!(f, "tip set point: singular Jacobian at iteration {iteration}")
+                write!(
+                    f,
+                    "tip set point: singular Jacobian at iteration {iteration}"
+                )
             }
             Self::NotConverged { residual_m } => write!(
                 f,
@@ -278,8 +281,11 @@ pub fn tip_set_point<T: RealField + Copy, const M: usize, const N: usize>(
     theta_guess_rad: Vector2<T>,
     tolerance_m: T,
 ) -> Result<TipSetPoint<T, N>, SetPointError> {
-    let finite = p_des_m.iter().chain(theta_guess_rad.iter()).all(|x| x.is_finite());
-    if !finite || !(tolerance_m.is_finite() && tolerance_m > T::zero()) {
+    let finite = p_des_m
+        .iter()
+        .chain(theta_guess_rad.iter())
+        .all(|x| x.is_finite());
+    if !(finite && tolerance_m.is_finite() && tolerance_m > T::zero()) {
         return Err(SetPointError::BadInput);
     }
     let q_of = |theta: &Vector2<T>| arm.static_configuration(&embed(theta));
