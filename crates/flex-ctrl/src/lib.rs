@@ -10,6 +10,7 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod law;
+pub mod laws;
 pub mod trajectory;
 mod validate;
 
