@@ -247,18 +247,7 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
             tip_load[i] = (m_b, j_b);
         }
 
-        let mut modes = [LinkModes {
-            beta: [T::zero(); M],
-            omega_rad_s: [T::zero(); M],
-            stiffness: [T::zero(); M],
-            coeff_sin: [T::zero(); M],
-            coeff_cos: [T::zero(); M],
-            phi_tip: [T::zero(); M],
-            dphi_tip: [T::zero(); M],
-            v: [T::zero(); M],
-            w: [T::zero(); M],
-            gram: SMatrix::zeros(),
-        }; L];
+        let mut modes = [LinkModes::zeros(); L];
         for (i, link) in links.iter().enumerate() {
             let beam = BeamData {
                 ei: link.flexural_rigidity_nm2,

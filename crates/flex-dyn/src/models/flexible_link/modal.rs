@@ -77,6 +77,24 @@ pub struct LinkModes<T: RealField + Copy, const M: usize> {
     pub gram: SMatrix<T, M, M>,
 }
 
+impl<T: RealField + Copy, const M: usize> LinkModes<T, M> {
+    /// All entries zero: the slot a modal analysis fills.
+    pub(crate) fn zeros() -> Self {
+        LinkModes {
+            beta: [T::zero(); M],
+            omega_rad_s: [T::zero(); M],
+            stiffness: [T::zero(); M],
+            coeff_sin: [T::zero(); M],
+            coeff_cos: [T::zero(); M],
+            phi_tip: [T::zero(); M],
+            dphi_tip: [T::zero(); M],
+            v: [T::zero(); M],
+            w: [T::zero(); M],
+            gram: SMatrix::zeros(),
+        }
+    }
+}
+
 /// Beam data of one link and the load at its tip.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct BeamData<T> {
@@ -200,18 +218,7 @@ pub(crate) fn clamped_mass_modes<T: RealField + Copy, const M: usize>(
         value: ei.to_subset().unwrap_or(f64::NAN),
     })?;
 
-    let mut modes = LinkModes {
-        beta: [T::zero(); M],
-        omega_rad_s: [T::zero(); M],
-        stiffness: [T::zero(); M],
-        coeff_sin: [T::zero(); M],
-        coeff_cos: [T::zero(); M],
-        phi_tip: [T::zero(); M],
-        dphi_tip: [T::zero(); M],
-        v: [T::zero(); M],
-        w: [T::zero(); M],
-        gram: SMatrix::zeros(),
-    };
+    let mut modes = LinkModes::zeros();
     for (i, zi) in z.iter().enumerate() {
         let beta = *zi / length;
         let (moment, _) = tip_rows(*zi, mu, j);
