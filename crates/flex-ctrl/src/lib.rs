@@ -10,6 +10,8 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod law;
+/// Control laws, one module per paper (each module's docs cite it and say what it measures).
+pub mod laws;
 pub mod trajectory;
 mod validate;
 

@@ -1,0 +1,1 @@
+pub mod feliu_nested_loops;
