@@ -334,3 +334,14 @@ fn bad_designs_are_rejected_naming_the_field() {
         "damping_ratio"
     );
 }
+
+#[test]
+fn without_the_setpoint_filter_the_saturated_nested_loop_does_not_settle() {
+    // Why the law filters its set point: with the filter at its fastest (0.2 / h) the raw step
+    // saturates the high-gain inner loop and the tip ends in a large limit cycle.
+    let a = arm();
+    let tr = simulate(&plant(0.0), &nested_with(&a, TORQUE_LIMIT_NM, 0.2 / H));
+    let e = steady_tip_error(&a, &tr);
+    println!("no set-point filter, |τ| ≤ {TORQUE_LIMIT_NM} N m, no friction: tip error over the last {WINDOW_S} s {e:.3} rad");
+    assert!(e > 0.5 * STEP_RAD, "settled to {e}");
+}

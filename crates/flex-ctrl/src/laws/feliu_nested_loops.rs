@@ -32,8 +32,9 @@
 //!
 //! The integral action makes the motor reach its command exactly under any constant load
 //! below the torque limit, Coulomb friction included (friction only decides how fast). If the
-//! inertia the motor really sees is `α J_m`, Routh's test on `α J_m s³ + 3J_mω_i s² + 3J_mω_i² s
-//! + J_mω_i³` gives stability for `α < 9`, so the link inertia may be up to 8 times the rotor's.
+//! inertia the motor really sees is `α J_m`, Routh's test on the characteristic polynomial
+//! `α J_m s³ + 3J_mω_i s² + 3J_mω_i² s + J_mω_i³` gives stability for `α < 9`, so the link
+//! inertia may be up to 8 times the rotor's (2.3 in the tests).
 //! Anti-windup: conditional integration (the integrator is frozen while the actuator is
 //! saturated and the error would drive it further into saturation) plus a clamp of the
 //! integral term to the torque limit.
@@ -62,14 +63,25 @@
 //! (time constant `τ_f`, backward Euler), the filter's lag neglected in the design and so kept
 //! short compared with `1/ω_o`.
 //!
+//! **Set-point filter.** The inner loop's gain is high by design (`K_p = 1920 N m/rad` in the
+//! tests: 1 mrad of error saturates a 2 N m motor), so a raw set-point step, which jumps the
+//! command by `(ω_o/ω₀)² Δθ_r`, drives the motor into bang-bang saturation; the motor then no
+//! longer behaves as the ideal servo the outer design assumes, and in simulation the loop
+//! settles into a large saturated limit cycle (measured in `tests/feliu_friction.rs`: the
+//! 0.2 rad step with |τ| ≤ 2 N m and `ω_r = 0.2/h`, in effect no filter, still has a 0.29 rad
+//! tip error after 5 s). The tip set point therefore passes through a critically damped
+//! filter `ω_r² / (s + ω_r)²` inside the law, `ω_r` a design input (the tests use `2 ω_o`),
+//! started from the first tip reading. It changes the response to the reference, not the
+//! feedback loop: the closed-loop poles, and so the bandwidth, stay those placed above.
+//!
 //! **Comparison** ([`JointPd`]): a single-loop PD on the joint, `τ = K_p (θ_r − θ_m) − K_d
 //! θ̇_m`. A PD on the tip fed straight to the torque is non-collocated and destabilizes the
 //! flexible mode, so the conventional comparison is the collocated PD on the joint, which is
 //! what friction defeats. *Equal closed-loop bandwidth* is defined as the same dominant
 //! closed-loop pole pair `(ω_o, ζ_o)` on each law's design model: the nested loop's outer loop
-//! places it on the reduced model above; the joint PD places it on the rigid arm `J_t s² + K_d s
-//! + K_p` (`J_t` the whole arm's inertia about the joint), `K_p = J_t ω_o²`, `K_d = 2 ζ_o ω_o
-//! J_t`. [`JointPd::with_bandwidth_of`] builds the PD from the nested loop's own
+//! places it on the reduced model above; the joint PD places it on the rigid arm
+//! `J_t s² + K_d s + K_p` (`J_t` the whole arm's inertia about the joint), so
+//! `K_p = J_t ω_o²`, `K_d = 2 ζ_o ω_o J_t`. [`JointPd::with_bandwidth_of`] builds the PD from the nested loop's own
 //! [`Bandwidth`], so the two cannot drift apart.
 
 use crate::law::{ControlLaw, Output, TorqueLimits};
