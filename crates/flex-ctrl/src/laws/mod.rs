@@ -1,10 +1,15 @@
-//! Control laws for flexible-link arms, one module per paper.
+//! Control laws, one module per paper; each module's docs cite its equations and say what the
+//! law measures on hardware.
 //!
 //! - [`deluca_siciliano`]: joint PD + constant gravity feedforward for flexible arms under
 //!   gravity, its nonlinear variant, and the tip set point of eq. 31 (De Luca–Siciliano 1993,
 //!   seed 001);
 //! - [`cheong_chung_youm`]: Cartesian nonlinear PD with the vector saturation of the
-//!   real-minus-rigid tip error, for regulation and tracking (Cheong–Chung–Youm, seed 000).
+//!   real-minus-rigid tip error, for regulation and tracking (Cheong–Chung–Youm, seed 000);
+//! - [`feliu_nested_loops`]: inner motor-position loop against joint friction, outer
+//!   tip-position loop, and the equal-bandwidth joint PD it is compared with (Feliu–Rattan–Brown,
+//!   seed 001 last pages).
 
 pub mod cheong_chung_youm;
 pub mod deluca_siciliano;
+pub mod feliu_nested_loops;
