@@ -10,6 +10,8 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod law;
+/// Control laws, one module per paper (e.g. [`laws::output_regulation`], seed 002).
+pub mod laws;
 pub mod trajectory;
 mod validate;
 

@@ -1,0 +1,256 @@
+//! De Luca–Lanari–Ulivi (seed 002) §4: end-effector tracking of the quintic (eq. 42) and cubic
+//! 0 → 90° in 1 s motions by the regulators of `flex_ctrl::laws::output_regulation`, closed
+//! loop at 1 kHz with two RK4 plant sub-steps per period, arm of eq. 41, from rest.
+//!
+//! Run with `--nocapture` to see every figure next to the paper's.
+
+mod common;
+
+use common::assert_close;
+use flex_ctrl::laws::output_regulation::{
+    place_poles, ArmSensors, DirectRegulator, IndirectRegulator, InversionLaw, LinearRegulator,
+    MixedRegulator, Poles, ReferenceDeformation, RegulatorModel, RegulatorTerms,
+};
+use flex_ctrl::trajectory::{Polynomial, Trajectory};
+use flex_ctrl::{ControlLaw, TorqueLimits};
+use flex_dyn::models::two_segment::{TwoSegmentArm, TwoSegmentParams};
+use flex_dyn::nalgebra::{SMatrix, SVector, Vector1, Vector2};
+use flex_dyn::{Method, State};
+use flexarm::closed_loop::{run, LoopTiming, Trace};
+use std::f64::consts::FRAC_PI_2;
+
+const DEG: f64 = 180.0 / std::f64::consts::PI;
+
+fn arm() -> TwoSegmentArm<f64> {
+    TwoSegmentArm::paper()
+}
+
+fn quintic() -> Polynomial<f64, 1> {
+    Polynomial::quintic_rest_to_rest(0.0, 1.0, Vector1::new(0.0), Vector1::new(FRAC_PI_2))
+        .expect("valid quintic")
+}
+
+fn cubic() -> Polynomial<f64, 1> {
+    Polynomial::cubic_rest_to_rest(0.0, 1.0, Vector1::new(0.0), Vector1::new(FRAC_PI_2))
+        .expect("valid cubic")
+}
+
+fn rest() -> State<f64, 2> {
+    State::new(Vector2::zeros(), Vector2::zeros())
+}
+
+/// 1 kHz control, two RK4 sub-steps per period, `steps` periods.
+fn simulate<L>(law: &L, start: State<f64, 2>, steps: usize) -> Trace<f64, 2, 1, RegulatorTerms<f64>>
+where
+    L: ControlLaw<f64, 1, Sensors = ArmSensors<f64>, Terms = RegulatorTerms<f64>>,
+{
+    run(
+        &arm(),
+        law,
+        |_, s| ArmSensors::from_state(s),
+        start,
+        LoopTiming {
+            control_period_s: 1e-3,
+            substeps: 2,
+            method: Method::Rk4,
+            steps,
+        },
+    )
+}
+
+/// Largest |y − y_d| (deg) over the samples with t in [t0, t1].
+fn max_output_error_deg(
+    trace: &Trace<f64, 2, 1, RegulatorTerms<f64>>,
+    reference: &impl Trajectory<f64, 1>,
+    t0: f64,
+    t1: f64,
+) -> f64 {
+    let a = arm();
+    trace
+        .t
+        .iter()
+        .zip(&trace.state)
+        .filter(|(t, _)| **t >= t0 - 1e-9 && **t <= t1 + 1e-9)
+        .map(|(t, s)| (a.output(&s.q) - reference.sample(*t).position()[0]).abs() * DEG)
+        .fold(0.0, f64::max)
+}
+
+/// Largest |δ| (deg) over the samples with t in [t0, t1].
+fn max_deflection_deg(trace: &Trace<f64, 2, 1, RegulatorTerms<f64>>, t0: f64, t1: f64) -> f64 {
+    trace
+        .t
+        .iter()
+        .zip(&trace.state)
+        .filter(|(t, _)| **t >= t0 - 1e-9 && **t <= t1 + 1e-9)
+        .map(|(_, s)| s.q.y.abs() * DEG)
+        .fold(0.0, f64::max)
+}
+
+fn indirect(reference: Polynomial<f64, 1>) -> IndirectRegulator<f64, Polynomial<f64, 1>> {
+    IndirectRegulator::new(
+        &arm(),
+        reference,
+        &Poles::seed002(),
+        TorqueLimits::unlimited(),
+    )
+    .expect("valid indirect regulator")
+}
+
+fn model() -> RegulatorModel<f64> {
+    RegulatorModel::from_arm(&arm()).expect("horizontal arm")
+}
+
+/// Closed-loop eigenvalues' characteristic polynomial of a 4×4 matrix, by Faddeev–LeVerrier:
+/// `[c₀, c₁, c₂, c₃]` of `s⁴ + c₃s³ + c₂s² + c₁s + c₀`.
+fn charpoly(m: &SMatrix<f64, 4, 4>) -> [f64; 4] {
+    let id = SMatrix::<f64, 4, 4>::identity();
+    let mut mk = SMatrix::<f64, 4, 4>::zeros();
+    let mut c = [0.0; 5];
+    c[4] = 1.0;
+    for k in 1..=4 {
+        mk = m * mk + id * c[5 - k];
+        c[4 - k] = -(m * mk).trace() / k as f64;
+    }
+    [c[0], c[1], c[2], c[3]]
+}
+
+fn assert_poly(what: &str, got: [f64; 4], want: [f64; 4]) {
+    for i in 0..4 {
+        assert_close(&format!("{what} c{i}"), got[i], want[i], 1e-8, 1e-6);
+    }
+}
+
+// ---------------------------------------------------------------- configuration-time maths
+
+#[test]
+fn reference_deformation_solves_eq27_and_eq28_p4_has_a_sign_slip() {
+    let m = model();
+    let (a, b, c) = m.inertia_coefficients();
+    let _ = a;
+    let (k, d2) = (5.0, 0.01);
+    let p = ReferenceDeformation::first_order(&m).coefficients();
+    let closed = [
+        0.0,
+        0.0,
+        -(b + c) / k,
+        d2 * (b + c) / (k * k),
+        (b + c) * ((b - c) * k - 2.0 * d2 * d2) / (2.0 * k.powi(3)),
+        d2 * (b + c) * ((c - b) * k + d2 * d2) / k.powi(4),
+    ];
+    for i in 0..6 {
+        assert_close(&format!("p{i}"), p[i], closed[i], 1e-12, 1e-15);
+    }
+    // The paper's printed p₄ is the negative of the solution.
+    let printed_p4 = (b + c) * ((c - b) * k + 2.0 * d2 * d2) / (2.0 * k.powi(3));
+    assert_close("printed p4 = −p4", printed_p4, -p[4], 1e-12, 1e-15);
+    // The coefficients make the linearized regulator equation eq. 27 vanish identically
+    // along the quintic (y⁽⁶⁾ ≡ 0): check at several instants.
+    let dref = ReferenceDeformation::first_order(&m);
+    let q = quintic();
+    for i in 0..=10 {
+        let t = i as f64 * 0.1;
+        let r = dref.reference(&q.sample(t));
+        let eq27 = (b + c) * r.output_accel_rad_per_s2
+            + 0.5 * (b - c) * r.deflection_accel_rad_per_s2
+            + k * r.deflection_rad
+            + d2 * r.deflection_rate_rad_per_s;
+        assert!(eq27.abs() < 1e-14, "eq. 27 residual {eq27} at t = {t}");
+    }
+    println!("p = {p:?} (paper's printed p4 = {printed_p4:e})");
+}
+
+#[test]
+fn linear_regulator_pi_delta_row_equals_eq28() {
+    let law = LinearRegulator::new(
+        &arm(),
+        quintic(),
+        &Poles::seed002(),
+        TorqueLimits::unlimited(),
+    )
+    .expect("valid");
+    let p = law.deformation().coefficients();
+    let pi = law.pi();
+    for j in 0..6 {
+        assert_close(&format!("Π[δ, {j}]"), pi[(1, j)], p[j], 1e-9, 1e-8);
+        // θ_d = y_d − δ_d/2 row.
+        let want = if j == 0 { 1.0 } else { 0.0 } - 0.5 * p[j];
+        assert_close(&format!("Π[θ, {j}]"), pi[(0, j)], want, 1e-9, 1e-8);
+    }
+    // Eq. 7a residual: ΠS − AΠ − BΓ = 0.
+    let (a, b) = model().linearized();
+    let mut s = SMatrix::<f64, 6, 6>::zeros();
+    for i in 0..5 {
+        s[(i, i + 1)] = 1.0;
+    }
+    let res = pi * s - a * pi - b * law.gamma();
+    assert!(res.abs().max() < 1e-9, "eq. 7a residual {res}");
+}
+
+#[test]
+fn pole_placement_gives_the_requested_characteristic_polynomial() {
+    let m = model();
+    let poles = Poles::seed002();
+    let want = poles.characteristic_polynomial();
+    // 1300 · 1525, 40 · 1525 + 60 · 1300, 1300 + 1525 + 40 · 60, 100.
+    assert_eq!(want, [1_982_500.0, 139_000.0, 5225.0, 100.0]);
+    let (a, b) = m.linearized();
+    let f = place_poles(&a, &b, &poles).expect("controllable");
+    assert_poly("A + BF", charpoly(&(a + b * f)), want);
+    let (at, bt) = m.linearized_inverted();
+    let ft = place_poles(&at, &bt, &poles).expect("controllable");
+    assert_poly("Ã + B̃F̃", charpoly(&(at + bt * ft)), want);
+    // Consistency of the two designs: the indirect law linearized at x = 0 is
+    // u = α_lin x + β(0) F̃ T x, and it must equal the direct F (single-input gains are unique).
+    let (ca, cb, cc) = m.inertia_coefficients();
+    let alpha_lin = SMatrix::<f64, 1, 4>::new(
+        0.0,
+        (ca - 2.0 * cb) * 5.0 / (cb - cc),
+        0.01,
+        (ca - 2.0 * cb) * 0.01 / (cb - cc),
+    );
+    let t = RegulatorModel::<f64>::output_coordinate_map();
+    let f_from_indirect = alpha_lin + ft * t * m.beta(0.0);
+    for i in 0..4 {
+        assert_close(&format!("F[{i}]"), f_from_indirect[i], f[i], 1e-7, 1e-9);
+    }
+    // The open-loop inverted system is unstable (eq. 35): positive δ stiffness term.
+    assert!(at[(3, 2)] > 0.0);
+    println!("F (direct, on x) = {f}F̃ (indirect, on x̃) = {ft}");
+}
+
+#[test]
+fn indirect_law_inverts_the_model_exactly() {
+    // With v = ÿ_d + F̃(...), the plant's own ÿ under u = α + βv equals v (eq. 35, first row).
+    let a = arm();
+    let m = model();
+    use flex_dyn::Plant;
+    let q = Vector2::new(0.3, 0.1);
+    let qd = Vector2::new(1.5, -2.0);
+    let s = ArmSensors::from_state(&State::new(q, qd));
+    let v = 3.7;
+    let u = m.alpha(&s) + m.beta(q.y) * v;
+    let (mass, bias) = a.mass_and_bias(&q, &qd);
+    let qdd = mass.try_inverse().expect("SPD") * (SVector::<f64, 2>::new(u, 0.0) - bias);
+    assert_close("ÿ = v", qdd.x + 0.5 * qdd.y, v, 1e-12, 1e-12);
+}
+
+// ---------------------------------------------------------------- closed-loop figures
+
+#[test]
+fn indirect_regulator_quintic_and_cubic() {
+    let q = quintic();
+    let c = cubic();
+    let tq = simulate(&indirect(q), rest(), 1500);
+    let tc = simulate(&indirect(c), rest(), 1500);
+    assert!(tq.diverged_at.is_none() && tc.diverged_at.is_none());
+    let eq = max_output_error_deg(&tq, &q, 0.0, 1.0);
+    let ec = max_output_error_deg(&tc, &c, 0.0, 1.0);
+    let dq = max_deflection_deg(&tq, 0.0, 1.5);
+    let dc = max_deflection_deg(&tc, 0.0, 1.5);
+    let late = max_output_error_deg(&tq, &q, 0.2, 1.0);
+    println!("indirect quintic: max |e| = {eq:.4}° (paper ≈ 0.15°), after 0.2 s {late:.5}°, max |δ| = {dq:.3}° (paper ≈ 2.5°)");
+    println!("indirect cubic:   max |e| = {ec:.4}° = {:.2}× quintic (paper ≈ 6×), max |δ| = {dc:.3}° ({:.2}× quintic, paper ≈ 2×)", ec / eq, dc / dq);
+    assert!((0.05..=0.3).contains(&eq), "quintic error {eq}°");
+    assert!(ec >= 3.0 * eq, "cubic {ec}° vs quintic {eq}°");
+    assert!((1.5..=3.0).contains(&dq), "quintic max deflection {dq}°");
+}
