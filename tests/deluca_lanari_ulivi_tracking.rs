@@ -254,3 +254,105 @@ fn indirect_regulator_quintic_and_cubic() {
     assert!(ec >= 3.0 * eq, "cubic {ec}° vs quintic {eq}°");
     assert!((1.5..=3.0).contains(&dq), "quintic max deflection {dq}°");
 }
+
+fn direct(reference: Polynomial<f64, 1>) -> DirectRegulator<f64, Polynomial<f64, 1>> {
+    DirectRegulator::new(
+        &arm(),
+        reference,
+        &Poles::seed002(),
+        TorqueLimits::unlimited(),
+    )
+    .expect("valid direct regulator")
+}
+
+fn mixed(reference: Polynomial<f64, 1>) -> MixedRegulator<f64, Polynomial<f64, 1>> {
+    MixedRegulator::new(
+        &arm(),
+        reference,
+        &Poles::seed002(),
+        TorqueLimits::unlimited(),
+    )
+    .expect("valid mixed regulator")
+}
+
+fn linear(reference: Polynomial<f64, 1>) -> LinearRegulator<f64, Polynomial<f64, 1>> {
+    LinearRegulator::new(
+        &arm(),
+        reference,
+        &Poles::seed002(),
+        TorqueLimits::unlimited(),
+    )
+    .expect("valid linear regulator")
+}
+
+#[test]
+fn direct_mixed_and_linear_regulators_track_the_quintic() {
+    let q = quintic();
+    let runs = [
+        ("indirect", simulate(&indirect(q), rest(), 1500)),
+        ("direct", simulate(&direct(q), rest(), 1500)),
+        ("mixed", simulate(&mixed(q), rest(), 1500)),
+        ("linear", simulate(&linear(q), rest(), 1500)),
+    ];
+    let mut figures = Vec::new();
+    for (name, tr) in &runs {
+        assert!(tr.diverged_at.is_none(), "{name} diverged");
+        let e = max_output_error_deg(tr, &q, 0.0, 1.0);
+        let late = max_output_error_deg(tr, &q, 0.2, 1.0);
+        let after = max_output_error_deg(tr, &q, 1.3, 1.5);
+        let d = max_deflection_deg(tr, 0.0, 1.5);
+        println!("{name:9} quintic: max |e| [0,1] = {e:.4}°, [0.2,1] = {late:.5}°, [1.3,1.5] = {after:.5}°, max |δ| = {d:.3}°");
+        figures.push((e, late, d));
+    }
+    for ((name, _), (e, late, d)) in runs.iter().zip(&figures) {
+        assert!(*e <= 0.3, "{name}: max error {e}°");
+        assert!(
+            *late <= 0.05,
+            "{name}: error after the start transient {late}°"
+        );
+        assert!((1.5..=3.0).contains(d), "{name}: max deflection {d}°");
+    }
+}
+
+#[test]
+fn third_order_expansion_has_34_nonzero_cubic_terms_and_reduces_the_eq25_residual() {
+    use flex_ctrl::laws::output_regulation::{CUBIC_MONOMIALS, CUBIC_TERMS};
+    let m = model();
+    let third = ReferenceDeformation::third_order(&m);
+    let first = ReferenceDeformation::first_order(&m);
+    assert_eq!(CUBIC_TERMS, 56);
+    let coeffs = third.cubic_coefficients();
+    let scale = coeffs.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    let nonzero: Vec<_> = CUBIC_MONOMIALS
+        .iter()
+        .zip(coeffs.iter())
+        .filter(|(_, c)| c.abs() > 1e-30 * scale.max(1e-300))
+        .collect();
+    // Paper (§3.2): "Out of the 56 cubic coefficients, only 34 are non zero", all p_0jk and
+    // p_111 vanish.
+    println!("nonzero cubic terms: {}", nonzero.len());
+    for ((i, j, k), c) in &nonzero {
+        assert!(*i != 0, "p_0{j}{k} = {c} should vanish");
+        assert!(
+            !(*i == 1 && *j == 1 && *k == 1),
+            "p_111 = {c} should vanish"
+        );
+    }
+    assert_eq!(nonzero.len(), 34);
+    // The full nonlinear regulator equation eq. 25 along the quintic and the cubic.
+    for (name, traj) in [("quintic", quintic()), ("cubic", cubic())] {
+        let worst = |d: &ReferenceDeformation<f64>| {
+            (0..=1000)
+                .map(|i| {
+                    let t = i as f64 * 1e-3;
+                    m.regulator_residual(&d.reference(&traj.sample(t))).abs()
+                })
+                .fold(0.0, f64::max)
+        };
+        let (r1, r3) = (worst(&first), worst(&third));
+        println!(
+            "{name}: max |eq. 25 residual| first order {r1:.3e} N m, third order {r3:.3e} N m"
+        );
+        assert!(r3 < 0.1 * r1, "{name}: third order {r3} vs first {r1}");
+    }
+}

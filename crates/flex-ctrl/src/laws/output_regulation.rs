@@ -16,8 +16,9 @@
 //!
 //! ## What is computed at configuration time
 //!
-//! * the reference deformation coefficients `p₀ … p₅` (eq. 26–28), by solving the linearized
-//!   regulator equation (eq. 27) for the polynomial identity — see [`ReferenceDeformation`];
+//! * the reference deformation coefficients `p₀ … p₅` (eq. 26–28) and the cubic `p_ijk`
+//!   (eq. 30–31), by solving the regulator equation (eq. 27, eq. 31) for the polynomial
+//!   identity — see [`ReferenceDeformation`]; the nonlinear laws use the third order;
 //! * `Π`, `Γ` of the linear regulator by solving eq. 7 column by column — see
 //!   [`LinearRegulator`];
 //! * every feedback gain by Ackermann's formula on the relevant linearization — see
@@ -420,29 +421,134 @@ impl<T: RealField + Copy> ReferenceState<T> {
     }
 }
 
-/// The first-order solution of the regulator equation (seed 002 eq. 26–28):
-/// `δ_d = p₀ y_d + p₁ ẏ_d + p₂ ÿ_d + p₃ y_d⁽³⁾ + p₄ y_d⁽⁴⁾ + p₅ y_d⁽⁵⁾`, with `δ̇_d`, `δ̈_d` its
-/// derivatives along the quintic exosystem (eq. 21, `y_d⁽⁶⁾ ≡ 0`).
+/// Number of cubic monomials `y_d⁽ⁱ⁾ y_d⁽ʲ⁾ y_d⁽ᵏ⁾`, `0 ≤ i ≤ j ≤ k ≤ 5` (seed 002 eq. 30: 56).
+pub const CUBIC_TERMS: usize = 56;
+
+/// `(i, j, k)` of each cubic monomial, `i ≤ j ≤ k`, in lexicographic order.
+pub const CUBIC_MONOMIALS: [(u8, u8, u8); CUBIC_TERMS] = cubic_monomials();
+
+const fn cubic_monomials() -> [(u8, u8, u8); CUBIC_TERMS] {
+    let mut out = [(0u8, 0u8, 0u8); CUBIC_TERMS];
+    let mut n = 0;
+    let mut i = 0;
+    while i < 6 {
+        let mut j = i;
+        while j < 6 {
+            let mut k = j;
+            while k < 6 {
+                out[n] = (i as u8, j as u8, k as u8);
+                n += 1;
+                k += 1;
+            }
+            j += 1;
+        }
+        i += 1;
+    }
+    out
+}
+
+/// Index in [`CUBIC_MONOMIALS`] of the monomial with derivative orders `i, j, k` (any order).
+fn cubic_index(i: usize, j: usize, k: usize) -> usize {
+    let (mut a, mut b, mut c) = (i, j, k);
+    if a > b {
+        core::mem::swap(&mut a, &mut b);
+    }
+    if b > c {
+        core::mem::swap(&mut b, &mut c);
+    }
+    if a > b {
+        core::mem::swap(&mut a, &mut b);
+    }
+    // Monomials before first index a: Σ_{i<a} C(7 − i, 2); then within a: (b, c) pairs.
+    let mut idx = 0;
+    for i0 in 0..a {
+        let m = 6 - i0;
+        idx += m * (m + 1) / 2;
+    }
+    for j0 in a..b {
+        idx += 6 - j0;
+    }
+    idx + (c - b)
+}
+
+/// Time derivative along the exosystem (eq. 21, `y_d⁽⁶⁾ ≡ 0`) of a linear form in `Y_d`.
+fn d_linear<T: RealField + Copy>(l: &[T; 6]) -> [T; 6] {
+    let mut out = [T::zero(); 6];
+    for i in 0..5 {
+        out[i + 1] = l[i];
+    }
+    out
+}
+
+/// Time derivative along the exosystem of a cubic form in `Y_d`.
+fn d_cubic<T: RealField + Copy>(p: &[T; CUBIC_TERMS]) -> [T; CUBIC_TERMS] {
+    let mut out = [T::zero(); CUBIC_TERMS];
+    for (n, &(i, j, k)) in CUBIC_MONOMIALS.iter().enumerate() {
+        let (i, j, k) = (i as usize, j as usize, k as usize);
+        if i < 5 {
+            out[cubic_index(i + 1, j, k)] += p[n];
+        }
+        if j < 5 {
+            out[cubic_index(i, j + 1, k)] += p[n];
+        }
+        if k < 5 {
+            out[cubic_index(i, j, k + 1)] += p[n];
+        }
+    }
+    out
+}
+
+/// The cubic form `s · l₁ l₂ l₃` added to `acc`.
+fn add_product<T: RealField + Copy>(
+    acc: &mut [T; CUBIC_TERMS],
+    s: T,
+    l1: &[T; 6],
+    l2: &[T; 6],
+    l3: &[T; 6],
+) {
+    for i in 0..6 {
+        for j in 0..6 {
+            for k in 0..6 {
+                acc[cubic_index(i, j, k)] += s * l1[i] * l2[j] * l3[k];
+            }
+        }
+    }
+}
+
+/// The reference deformation `δ_d = π_δ(Y_d)` solving the regulator equation (seed 002 eq. 25)
+/// as a polynomial in the exosystem state `Y_d = (y_d, ẏ_d, …, y_d⁽⁵⁾)` (eq. 21), to first
+/// order (eq. 26–28) or third order (eq. 30–31; the second-order terms vanish, `Π₂ ≡ 0`), with
+/// `δ̇_d`, `δ̈_d` its derivatives along the exosystem (`y_d⁽⁶⁾ ≡ 0`).
 ///
-/// The coefficients are solved at configuration time from the linearized regulator equation
-/// eq. 27, `(b + c) ÿ_d + ((b − c)/2) δ̈ + kδ + d₂δ̇ = 0`, by the polynomial identity principle:
-/// matching the coefficient of `y_d⁽ⁱ⁾` gives `k pᵢ = −(b + c)[i = 2] − ((b − c)/2) pᵢ₋₂ −
-/// d₂ pᵢ₋₁`, i.e.
+/// **First order.** Solved at configuration time from the linearized eq. 27,
+/// `(b + c) ÿ_d + ((b − c)/2) δ̈ + kδ + d₂δ̇ = 0`, by the polynomial identity principle:
+/// matching `y_d⁽ⁱ⁾` gives `k pᵢ = −(b + c)[i = 2] − ((b − c)/2) pᵢ₋₂ − d₂ pᵢ₋₁`, i.e.
 ///
 /// ```text
 /// p₀ = p₁ = 0,   p₂ = −(b + c)/k,   p₃ = d₂(b + c)/k²,
 /// p₄ = (b + c)((b − c)k − 2d₂²)/(2k³),   p₅ = d₂(b + c)((c − b)k + d₂²)/k⁴.
 /// ```
 ///
-/// The paper's eq. 28 prints `p₄` with the opposite sign (see the module notes). Eq. 29–30
-/// add second-order terms (`Π₂ ≡ 0` for this arm) and third-order ones, not implemented here.
+/// The paper's eq. 28 prints `p₄` with the opposite sign (see the module notes).
+///
+/// **Third order.** With `δ = δ₁ + δ₃` (`δ₁` the first-order form), the cubic terms of eq. 31
+/// give `L[δ₃] = −N₃`, `L = k + d₂ D + ((b − c)/2) D²` (`D` the time derivative along the
+/// exosystem) and `N₃ = −(c/2) δ₁² ÿ_d + (c/4) δ₁² δ̈₁ + c (ẏ_d − δ̇₁/2)² δ₁`. `D` raises the
+/// total derivative order of a monomial, so `L = k(1 + 𝒩)` with `𝒩` nilpotent and the
+/// Neumann series `δ₃ = Σₙ (−𝒩)ⁿ (−N₃/k)` ends after 16 terms: an exact solve of the
+/// coefficient identities, done once at configuration time. Terms of order ≥ 4 are dropped,
+/// as in the paper.
+///
+/// Evaluation does a fixed 3 × (6 + 56) multiply-adds.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReferenceDeformation<T> {
     p: [T; 6],
+    /// `[δ₃, Dδ₃, D²δ₃]` coefficients over [`CUBIC_MONOMIALS`]; zero at first order.
+    cubic: [[T; CUBIC_TERMS]; 3],
 }
 
 impl<T: RealField + Copy> ReferenceDeformation<T> {
-    /// Solves eq. 27 for `p₀ … p₅` (see the type docs).
+    /// Solves eq. 27 for `p₀ … p₅` (see the type docs); no cubic terms.
     pub fn first_order(model: &RegulatorModel<T>) -> Self {
         let half_bmc = (model.b - model.c) * cst::<T>(0.5);
         let mut p = [T::zero(); 6];
@@ -459,7 +565,56 @@ impl<T: RealField + Copy> ReferenceDeformation<T> {
             }
             p[i] = rhs / model.k;
         }
-        Self { p }
+        Self {
+            p,
+            cubic: [[T::zero(); CUBIC_TERMS]; 3],
+        }
+    }
+
+    /// The first-order terms plus the cubic terms `p_ijk` of eq. 30, solved from eq. 31
+    /// (see the type docs).
+    pub fn third_order(model: &RegulatorModel<T>) -> Self {
+        let first = Self::first_order(model);
+        let l = first.p;
+        let dl = d_linear(&l);
+        let ddl = d_linear(&dl);
+        let mut e1 = [T::zero(); 6];
+        e1[1] = T::one();
+        let mut e2 = [T::zero(); 6];
+        e2[2] = T::one();
+        let half = cst::<T>(0.5);
+        // ẏ_d − δ̇₁/2.
+        let mut rate = e1;
+        for i in 0..6 {
+            rate[i] -= half * dl[i];
+        }
+        let c = model.c;
+        let mut n3 = [T::zero(); CUBIC_TERMS];
+        add_product(&mut n3, -c * half, &l, &l, &e2);
+        add_product(&mut n3, c * cst::<T>(0.25), &l, &l, &ddl);
+        add_product(&mut n3, c, &rate, &rate, &l);
+        let inv_k = T::one() / model.k;
+        let half_bmc = (model.b - model.c) * half;
+        let mut term = [T::zero(); CUBIC_TERMS];
+        for n in 0..CUBIC_TERMS {
+            term[n] = -n3[n] * inv_k;
+        }
+        let mut sum = term;
+        // Each application of 𝒩 raises the weight (sum of derivative orders, ≤ 15) by ≥ 1.
+        for _ in 0..16 {
+            let d1 = d_cubic(&term);
+            let d2 = d_cubic(&d1);
+            for n in 0..CUBIC_TERMS {
+                term[n] = -(model.d2 * d1[n] + half_bmc * d2[n]) * inv_k;
+                sum[n] += term[n];
+            }
+        }
+        let d1 = d_cubic(&sum);
+        let d2 = d_cubic(&d1);
+        Self {
+            p: l,
+            cubic: [sum, d1, d2],
+        }
     }
 
     /// `[p₀, p₁, p₂, p₃, p₄, p₅]` (s⁰ … s⁵).
@@ -467,14 +622,23 @@ impl<T: RealField + Copy> ReferenceDeformation<T> {
         self.p
     }
 
+    /// The cubic coefficients `p_ijk` of eq. 30, indexed like [`CUBIC_MONOMIALS`]; all zero for
+    /// [`first_order`](Self::first_order).
+    pub fn cubic_coefficients(&self) -> &[T; CUBIC_TERMS] {
+        &self.cubic[0]
+    }
+
     /// The reference state at one trajectory sample: `y_d, ẏ_d, ÿ_d` from the sample,
-    /// `δ_d, δ̇_d, δ̈_d` from eq. 26 (constant work).
+    /// `δ_d, δ̇_d, δ̈_d` from eq. 26 / eq. 30 (constant work).
     pub fn reference(&self, s: &Sample<T, 1>) -> ReferenceState<T> {
         let y = |k: usize| s.derivatives[k][0];
         let mut d = [T::zero(); 3];
         for (shift, out) in d.iter_mut().enumerate() {
             for i in 0..(6 - shift) {
                 *out += self.p[i] * y(i + shift);
+            }
+            for (n, &(i, j, k)) in CUBIC_MONOMIALS.iter().enumerate() {
+                *out += self.cubic[shift][n] * y(i as usize) * y(j as usize) * y(k as usize);
             }
         }
         ReferenceState {
@@ -520,7 +684,7 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> Common<T, R> {
     ) -> Result<Self, ParamError> {
         let model = RegulatorModel::from_arm(arm)?;
         Ok(Self {
-            deformation: ReferenceDeformation::first_order(&model),
+            deformation: ReferenceDeformation::third_order(&model),
             model,
             reference,
             limits,
@@ -545,6 +709,17 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> Common<T, R> {
     }
 }
 
+macro_rules! deformation_builder {
+    () => {
+        /// Replaces the reference deformation (default: the third-order expansion of eq. 30,
+        /// [`ReferenceDeformation::third_order`]), e.g. by the first-order one of eq. 26–28.
+        pub fn with_deformation(mut self, deformation: ReferenceDeformation<T>) -> Self {
+            self.common.deformation = deformation;
+            self
+        }
+    };
+}
+
 macro_rules! shared_accessors {
     () => {
         /// The model constants the law uses.
@@ -552,7 +727,7 @@ macro_rules! shared_accessors {
             &self.common.model
         }
 
-        /// The reference deformation coefficients (eq. 26–28).
+        /// The reference deformation (eq. 26–31).
         pub fn deformation(&self) -> &ReferenceDeformation<T> {
             &self.common.deformation
         }
@@ -566,7 +741,8 @@ macro_rules! shared_accessors {
 
 /// Direct nonlinear regulator, seed 002 eq. 33:
 /// `u = γ(Y_d) + F (x − x_d)`, `γ` from eq. 32, `x_d = (y_d − δ_d/2, δ_d, ẏ_d − δ̇_d/2, δ̇_d)`
-/// with `δ_d` from the first-order regulator solution eq. 26–28.
+/// with `δ_d` from the regulator equation (eq. 25), third-order expansion eq. 30–31 by
+/// default ([`ReferenceDeformation`]).
 ///
 /// Measures `θ, θ̇, δ, δ̇` ([`ArmSensors`]). `F` places the poles of the linearization of
 /// eq. 19 at `x = 0` ([`RegulatorModel::linearized`]).
@@ -599,6 +775,7 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> DirectRegulator<T, R> {
     }
 
     shared_accessors!();
+    deformation_builder!();
 }
 
 impl<T: RealField + Copy, R: Trajectory<T, 1>> ControlLaw<T, 1> for DirectRegulator<T, R> {
@@ -656,6 +833,7 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> IndirectRegulator<T, R> {
     }
 
     shared_accessors!();
+    deformation_builder!();
 }
 
 impl<T: RealField + Copy, R: Trajectory<T, 1>> ControlLaw<T, 1> for IndirectRegulator<T, R> {
@@ -741,6 +919,7 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> MixedRegulator<T, R> {
     }
 
     shared_accessors!();
+    deformation_builder!();
 }
 
 impl<T: RealField + Copy, R: Trajectory<T, 1>> ControlLaw<T, 1> for MixedRegulator<T, R> {
@@ -912,6 +1091,7 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> InversionLaw<T, R> {
     }
 
     shared_accessors!();
+    deformation_builder!();
 }
 
 impl<T: RealField + Copy, R: Trajectory<T, 1>> ControlLaw<T, 1> for InversionLaw<T, R> {
