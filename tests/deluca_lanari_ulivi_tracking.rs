@@ -13,7 +13,7 @@ use flex_ctrl::laws::output_regulation::{
 };
 use flex_ctrl::trajectory::{Polynomial, Trajectory};
 use flex_ctrl::{ControlLaw, TorqueLimits};
-use flex_dyn::models::two_segment::{TwoSegmentArm, TwoSegmentParams};
+use flex_dyn::models::two_segment::TwoSegmentArm;
 use flex_dyn::nalgebra::{SMatrix, SVector, Vector1, Vector2};
 use flex_dyn::{Method, State};
 use flexarm::closed_loop::{run, LoopTiming, Trace};
@@ -354,5 +354,126 @@ fn third_order_expansion_has_34_nonzero_cubic_terms_and_reduces_the_eq25_residua
             "{name}: max |eq. 25 residual| first order {r1:.3e} N m, third order {r3:.3e} N m"
         );
         assert!(r3 < 0.1 * r1, "{name}: third order {r3} vs first {r1}");
+    }
+}
+
+fn simulate_at<L>(
+    law: &L,
+    start: State<f64, 2>,
+    period_s: f64,
+    seconds: f64,
+) -> Trace<f64, 2, 1, RegulatorTerms<f64>>
+where
+    L: ControlLaw<f64, 1, Sensors = ArmSensors<f64>, Terms = RegulatorTerms<f64>>,
+{
+    run(
+        &arm(),
+        law,
+        |_, s| ArmSensors::from_state(s),
+        start,
+        LoopTiming {
+            control_period_s: period_s,
+            substeps: 2,
+            method: Method::Rk4,
+            steps: (seconds / period_s).round() as usize,
+        },
+    )
+}
+
+#[test]
+fn during_the_motion_only_the_nonlinear_regulators_track_exactly() {
+    // Seed 002 Fig. 12: equal peak transients, but between 0.2 and 1 s "perfect tracking only
+    // for the nonlinear regulator". Window [0.4, 1] s, after the e^{-20 t} start transient.
+    let q = quintic();
+    let mut at = Vec::new();
+    for period in [1e-3, 1e-4] {
+        let w = |tr: &Trace<f64, 2, 1, RegulatorTerms<f64>>| max_output_error_deg(tr, &q, 0.4, 1.0);
+        let e_dir = w(&simulate_at(&direct(q), rest(), period, 1.0));
+        let e_ind = w(&simulate_at(&indirect(q), rest(), period, 1.0));
+        let e_mix = w(&simulate_at(&mixed(q), rest(), period, 1.0));
+        let e_lin = w(&simulate_at(&linear(q), rest(), period, 1.0));
+        let first = ReferenceDeformation::first_order(&model());
+        let e_first = w(&simulate_at(
+            &direct(q).with_deformation(first),
+            rest(),
+            period,
+            1.0,
+        ));
+        println!("control period {period:e} s, max |e| on [0.4, 1] s: direct {e_dir:.2e}°, indirect {e_ind:.2e}°, mixed {e_mix:.2e}°, direct with first-order δ_d {e_first:.2e}°, linear {e_lin:.2e}°");
+        at.push((e_dir, e_ind, e_mix, e_lin, e_first));
+    }
+    let (d1, i1, m1, l1, _) = at[0];
+    let (d2, i2, m2, l2, f2) = at[1];
+    for (name, e) in [("direct", d1), ("indirect", i1), ("mixed", m1)] {
+        assert!(
+            e < 0.005 && l1 > 2.0 * e,
+            "{name} at 1 kHz: {e}° vs linear {l1}°"
+        );
+    }
+    // At 10 kHz the nonlinear laws' residual (the 1 kHz sample-and-hold) shrinks; the linear
+    // regulator's (its neglected nonlinearity) does not.
+    for (name, e) in [("direct", d2), ("indirect", i2), ("mixed", m2)] {
+        assert!(
+            e < 0.001 && l2 > 10.0 * e,
+            "{name} at 10 kHz: {e}° vs linear {l2}°"
+        );
+    }
+    assert!(
+        l2 > 0.5 * l1,
+        "linear error is not a sampling effect: {l2}° vs {l1}°"
+    );
+    // The third-order terms matter: first-order δ_d leaves a larger residual.
+    assert!(f2 > 2.0 * d2, "first order {f2}° vs third order {d2}°");
+}
+
+#[test]
+fn mixed_regulator_recovers_a_9_degree_initial_output_error() {
+    let q = quintic();
+    for sign in [1.0, -1.0] {
+        let start = State::new(Vector2::new(sign * 9.0 / DEG, 0.0), Vector2::zeros());
+        let tr = simulate(&mixed(q), start, 1500);
+        assert!(tr.diverged_at.is_none());
+        let e0 = max_output_error_deg(&tr, &q, 0.0, 0.0);
+        let late = max_output_error_deg(&tr, &q, 0.3, 1.0);
+        let peak_u = tr.torque.iter().map(|u| u[0].abs()).fold(0.0, f64::max);
+        println!("mixed, y(0) − y_d(0) = {:+.1}°: max |e| on [0.3, 1] s = {late:.4}°, peak |u| = {peak_u:.2} N m", sign * e0);
+        assert_close("initial error", e0, 9.0, 1e-9, 1.0);
+        assert!(late < 0.1, "error after 0.3 s: {late}°");
+    }
+}
+
+#[test]
+fn inversion_law_lets_the_deflection_run_away_the_regulators_do_not() {
+    let q = quintic();
+    // Output error gains of eq. 37: ë = F̃₂ė + F̃₁e with poles −20 ± 30i.
+    let inversion =
+        InversionLaw::new(&arm(), q, -1300.0, -40.0, TorqueLimits::unlimited()).expect("valid");
+    // A mismatched initial deflection, output on the reference: y(0) = θ + δ/2 = 0.
+    let d0 = 0.5 / DEG;
+    let start = State::new(Vector2::new(-0.5 * d0, d0), Vector2::zeros());
+    for (name, start) in [("δ(0) = 0.5°", start), ("rest", rest())] {
+        let tr = simulate(&inversion, start, 2000);
+        let peak = max_deflection_deg(&tr, 0.0, 2.0);
+        let e = max_output_error_deg(&tr, &q, 0.0, tr.t.last().copied().unwrap_or(0.0).min(0.05));
+        println!("inversion (eq. 37) from {name}: diverged at {:?} s, max |δ| = {peak:.3e}°, max |e| over the first 50 ms = {e:.2e}°", tr.diverged_at);
+        assert!(
+            tr.diverged_at.is_some() || peak > 45.0,
+            "{name}: max |δ| {peak}°"
+        );
+    }
+    let trs = [
+        ("indirect", simulate(&indirect(q), start, 2000)),
+        ("direct", simulate(&direct(q), start, 2000)),
+        ("mixed", simulate(&mixed(q), start, 2000)),
+        ("linear", simulate(&linear(q), start, 2000)),
+    ];
+    for (name, tr) in &trs {
+        let peak = max_deflection_deg(tr, 0.0, 2.0);
+        let tail = max_deflection_deg(tr, 1.8, 2.0);
+        println!("{name} from δ(0) = 0.5°: max |δ| = {peak:.3}°, on [1.8, 2] s {tail:.2e}°");
+        assert!(
+            tr.diverged_at.is_none() && peak < 3.0 && tail < 0.01,
+            "{name}: {peak}° / {tail}°"
+        );
     }
 }

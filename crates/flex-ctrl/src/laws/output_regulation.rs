@@ -474,9 +474,7 @@ fn cubic_index(i: usize, j: usize, k: usize) -> usize {
 /// Time derivative along the exosystem (eq. 21, `y_d⁽⁶⁾ ≡ 0`) of a linear form in `Y_d`.
 fn d_linear<T: RealField + Copy>(l: &[T; 6]) -> [T; 6] {
     let mut out = [T::zero(); 6];
-    for i in 0..5 {
-        out[i + 1] = l[i];
-    }
+    out[1..].copy_from_slice(&l[..5]);
     out
 }
 
