@@ -8,8 +8,11 @@
 //!   real-minus-rigid tip error, for regulation and tracking (Cheong–Chung–Youm, seed 000);
 //! - [`feliu_nested_loops`]: inner motor-position loop against joint friction, outer
 //!   tip-position loop, and the equal-bandwidth joint PD it is compared with (Feliu–Rattan–Brown,
-//!   seed 001 last pages).
+//!   seed 001 last pages);
+//! - [`output_regulation`]: linear, direct, indirect and mixed output regulators and the
+//!   inversion counter-example for the one-link two-segment arm (De Luca–Lanari–Ulivi, seed 002).
 
 pub mod cheong_chung_youm;
 pub mod deluca_siciliano;
 pub mod feliu_nested_loops;
+pub mod output_regulation;
