@@ -815,7 +815,7 @@ fn resolve_arm(spec: &FlexibleArmSpec, path: &'static str) -> Result<ArmData, Sc
             format!("must hold 1 or 2 links, got {}", d.links.len()),
         ));
     }
-    if !d.friction.is_empty() && d.friction.len() != d.links.len() {
+    if spec.joint_friction.is_some() && d.friction.len() != d.links.len() {
         return Err(err(
             format!("{path}.joint_friction"),
             format!(
