@@ -10,6 +10,8 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod law;
+/// Control laws, one module per family, each implementing [`ControlLaw`].
+pub mod laws;
 pub mod trajectory;
 mod validate;
 
