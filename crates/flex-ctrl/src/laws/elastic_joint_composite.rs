@@ -103,14 +103,38 @@ pub enum RigidLaw<T: RealField + Copy, const LINKS: usize> {
 }
 
 /// Fast PD gains on the deviation from the manifold, `u_f = K_pf η + K_vf η̇` (seed 004 eq. 26,
-/// Theorem 1; eq. 67: `1, 1`; §6.1: `5, 5`; eq. 86: `1, 1`). `η̇` is the derivative in real time
-/// `t`, not in the stretched time `τ = t/√ε` of eq. 79.
+/// Theorem 1; eq. 67: `1, 1`; §6.1: `5, 5`; eq. 86: `1, 1`), stored as gains on the real-time
+/// rate `η̇ = dη/dt`.
+///
+/// The paper designs the fast subsystem in the stretched time `τ = t/√ε` (eq. 29, 79:
+/// `d²η/dτ² = −η − u_f`), where `dη/dτ = √ε dη/dt`; whether its printed `K_vf` multiplies
+/// `dη/dτ` or `dη/dt` is not said. [`FastGains::real_time`] and [`FastGains::stretched_time`]
+/// build either reading; they differ by the factor `√ε` (0.1 for `k = 100`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FastGains<T: RealField + Copy, const LINKS: usize> {
     /// `K_pf` (dimensionless: torque per torque).
     pub kp: SVector<T, LINKS>,
-    /// `K_vf` (s).
+    /// `K_vf` on `dη/dt` (s).
     pub kv: SVector<T, LINKS>,
+}
+
+impl<T: RealField + Copy, const LINKS: usize> FastGains<T, LINKS> {
+    /// `u_f = K_pf η + K_vf dη/dt` with the same gains on every joint.
+    pub fn real_time(kp: T, kv: T) -> Self {
+        Self {
+            kp: SVector::repeat(kp),
+            kv: SVector::repeat(kv),
+        }
+    }
+
+    /// `u_f = K_pf η + K_vf dη/dτ`, `τ = t/√εᵢ`, `εᵢ = 1/kᵢ` (seed 004 eq. 29, 79), on every joint:
+    /// the real-time rate gain is `K_vf/√kᵢ`. `stiffness_nm_per_rad` is the controller's `K̂`.
+    pub fn stretched_time(kp: T, kv: T, stiffness_nm_per_rad: &SVector<T, LINKS>) -> Self {
+        Self {
+            kp: SVector::repeat(kp),
+            kv: stiffness_nm_per_rad.map(|k| kv / k.sqrt()),
+        }
+    }
 }
 
 /// Which terms of `u = u₀ + ε u₁ + u_f` are applied.
@@ -131,14 +155,11 @@ impl<T: RealField + Copy, const LINKS: usize> CompositeParts<T, LINKS> {
         }
     }
 
-    /// The full composite law `u₀ + ε u₁ + u_f` with fast gains `K_pf`, `K_vf` on every joint.
-    pub fn composite(fast_kp: T, fast_kv: T) -> Self {
+    /// The full composite law `u₀ + ε u₁ + u_f` with fast gains `fast`.
+    pub fn composite(fast: FastGains<T, LINKS>) -> Self {
         Self {
             corrective: true,
-            fast: Some(FastGains {
-                kp: SVector::repeat(fast_kp),
-                kv: SVector::repeat(fast_kv),
-            }),
+            fast: Some(fast),
         }
     }
 }
@@ -168,6 +189,21 @@ impl<T: RealField + Copy, R: RigidLinks<T, LINKS>, const LINKS: usize>
             motor_inertia_kg_m2,
             stiffness_nm_per_rad,
         })
+    }
+
+    /// The joint stiffnesses `K̂` the law assumes (N·m/rad).
+    pub fn stiffness_nm_per_rad(&self) -> &SVector<T, LINKS> {
+        &self.stiffness_nm_per_rad
+    }
+
+    /// The reflected motor inertias `J` the law assumes (kg·m²).
+    pub fn motor_inertia_kg_m2(&self) -> &SVector<T, LINKS> {
+        &self.motor_inertia_kg_m2
+    }
+
+    /// The rigid links the law assumes.
+    pub fn links(&self) -> &R {
+        &self.links
     }
 
     /// A copy of a robot's parameters (damping is not modelled by the laws).
