@@ -19,8 +19,8 @@ mod common;
 
 use flexarm::closed_loop::{run, LoopTiming, Trace};
 use flexarm::ctrl::laws::elastic_joint_composite::{
-    CompositeParts, CompositeTerms, ControllerModel, ElasticJointComposite, FastGains, JointSensors,
-    RigidLaw,
+    CompositeParts, CompositeTerms, ControllerModel, ElasticJointComposite, FastGains,
+    JointSensors, RigidLaw,
 };
 use flexarm::ctrl::trajectory::{ExponentialReference, Sinusoid, Trajectory};
 use flexarm::ctrl::{ControlLaw, TorqueLimits};
@@ -53,8 +53,6 @@ struct Norms {
     inf_after: f64,
     /// max |u| applied.
     torque_inf: f64,
-    /// fraction of samples with a clipped command.
-    samples: usize,
 }
 
 fn norms<const N: usize, const L: usize, Tm>(
@@ -68,15 +66,11 @@ fn norms<const N: usize, const L: usize, Tm>(
         two_time: 0.0,
         inf_after: 0.0,
         torque_inf: 0.0,
-        samples: trace.t.len(),
     };
     let mut sum = 0.0;
     for ((t, s), u) in trace.t.iter().zip(&trace.state).zip(&trace.torque) {
         let qd = reference.sample(*t).position();
-        let e: f64 = (0..L)
-            .map(|i| (qd[i] - s.q[i]).powi(2))
-            .sum::<f64>()
-            .sqrt();
+        let e: f64 = (0..L).map(|i| (qd[i] - s.q[i]).powi(2)).sum::<f64>().sqrt();
         sum += e * e;
         out.inf = out.inf.max(e);
         if *t >= after_s - 1e-12 {
@@ -151,12 +145,20 @@ fn fast<const L: usize>(kp: f64, kv: f64, stretched: bool) -> FastGains<f64, L> 
 
 /// Spong's composite law, eq. 63–68 (fast gains 1, 1 of eq. 67).
 fn spong(omega: f64, stretched: bool) -> SingleLaw {
-    single_law(spong_rigid(), CompositeParts::composite(fast(1.0, 1.0, stretched)), omega)
+    single_law(
+        spong_rigid(),
+        CompositeParts::composite(fast(1.0, 1.0, stretched)),
+        omega,
+    )
 }
 
 /// The robust composite law of §6.1 (PID, eq. 37, 41, fast gains 5, 5).
 fn robust(omega: f64, stretched: bool) -> SingleLaw {
-    single_law(robust_rigid(), CompositeParts::composite(fast(5.0, 5.0, stretched)), omega)
+    single_law(
+        robust_rigid(),
+        CompositeParts::composite(fast(5.0, 5.0, stretched)),
+        omega,
+    )
 }
 
 fn run_single(
@@ -164,11 +166,21 @@ fn run_single(
     law: &SingleLaw,
     duration_s: f64,
 ) -> Trace<f64, 2, 1, CompositeTerms<f64, 1>> {
-    run(plant, law, measure::<2, 1>, zero_state(), timing(duration_s))
+    run(
+        plant,
+        law,
+        measure::<2, 1>,
+        zero_state(),
+        timing(duration_s),
+    )
 }
 
 fn single_norms(trace: &Trace<f64, 2, 1, CompositeTerms<f64, 1>>, omega: f64) -> Norms {
-    norms(trace, &Sinusoid::<f64, 1>::zero_phase(2.0, omega).unwrap(), 3.0)
+    norms(
+        trace,
+        &Sinusoid::<f64, 1>::zero_phase(2.0, omega).unwrap(),
+        3.0,
+    )
 }
 
 /// The rigid-model law alone: does it diverge (non-finite state), or does the error grow?
@@ -195,9 +207,15 @@ fn rigid_alone_outcome(
 fn assert_error_grows_without_bound(what: &str, outcome: (Option<f64>, Vec<f64>)) {
     let (diverged_at, per_second) = outcome;
     eprintln!("{what}: diverged_at = {diverged_at:?}, max |e| per second = {per_second:?}");
-    assert_eq!(diverged_at, None, "{what}: state went non-finite within 10 s");
+    assert_eq!(
+        diverged_at, None,
+        "{what}: state went non-finite within 10 s"
+    );
     for w in per_second.windows(2) {
-        assert!(w[1] > 100.0 * w[0], "{what}: error not growing: {per_second:?}");
+        assert!(
+            w[1] > 100.0 * w[0],
+            "{what}: error not growing: {per_second:?}"
+        );
     }
     assert!(per_second[9] > 1e30, "{what}: {per_second:?}");
 }
@@ -237,7 +255,10 @@ fn single_link_perturbed_real_time_fast_rate_robust_law_is_worse_than_spong() {
     eprintln!("worst case, real-time K_vf: spong {spong:?}\n  robust {robust:?}");
     assert!(robust.two_time > spong.two_time, "{robust:?} vs {spong:?}");
     assert!(robust.inf > spong.inf, "{robust:?} vs {spong:?}");
-    assert!(robust.inf_after > spong.inf_after, "{robust:?} vs {spong:?}");
+    assert!(
+        robust.inf_after > spong.inf_after,
+        "{robust:?} vs {spong:?}"
+    );
 }
 
 #[test]
@@ -246,9 +267,15 @@ fn single_link_perturbed_stretched_time_fast_rate_robust_law_beats_spong_at_8_ra
     let (spong, robust) = compare(&SingleLinkElasticJoint::worst_case(), 8.0, true);
     eprintln!("worst case, stretched K_vf: spong {spong:?}\n  robust {robust:?}");
     assert!(robust.two_time < spong.two_time, "{robust:?} vs {spong:?}");
-    assert!(robust.two_sampled < spong.two_sampled, "{robust:?} vs {spong:?}");
+    assert!(
+        robust.two_sampled < spong.two_sampled,
+        "{robust:?} vs {spong:?}"
+    );
     assert!(robust.inf < spong.inf, "{robust:?} vs {spong:?}");
-    assert!(robust.inf_after < spong.inf_after, "{robust:?} vs {spong:?}");
+    assert!(
+        robust.inf_after < spong.inf_after,
+        "{robust:?} vs {spong:?}"
+    );
 }
 
 #[test]
@@ -260,12 +287,21 @@ fn single_link_perturbed_at_20_rad_s() {
     let plant = SingleLinkElasticJoint::worst_case();
     let (spong, robust) = compare(&plant, 20.0, false);
     eprintln!("20 rad/s worst case, dη/dt: spong {spong:?}\n  robust {robust:?}");
-    assert!(robust.inf_after > 2.0 && spong.inf_after > 2.0, "{robust:?} / {spong:?}");
+    assert!(
+        robust.inf_after > 2.0 && spong.inf_after > 2.0,
+        "{robust:?} / {spong:?}"
+    );
     let (spong, robust) = compare(&plant, 20.0, true);
     eprintln!("20 rad/s worst case, dη/dτ: spong {spong:?}\n  robust {robust:?}");
-    assert!(robust.inf_after > 0.5 && robust.inf_after < 1.0, "{robust:?}");
+    assert!(
+        robust.inf_after > 0.5 && robust.inf_after < 1.0,
+        "{robust:?}"
+    );
     assert!(robust.two_time > spong.two_time, "{robust:?} vs {spong:?}");
-    assert!(robust.inf_after > spong.inf_after, "{robust:?} vs {spong:?}");
+    assert!(
+        robust.inf_after > spong.inf_after,
+        "{robust:?} vs {spong:?}"
+    );
 }
 
 #[test]
@@ -295,16 +331,209 @@ fn single_link_figures_table() {
     }
 }
 
+/// The single-link laws in closed form: `H₀ = −c sin q − β u₀` (eq. 65, `c = MgLJ/(I+J)`,
+/// `β = I/(I+J)`), its derivatives by hand along `q̈ = −(MgL sin q + z)/I`,
+/// `q⁽³⁾ = −(MgL cos q q̇ + ż)/I`, and `ε u₁ = −(J/k) Ḧ₀` (eq. 41 with `B₂ = −1/J`).
+fn analytic_single_link(
+    robust_law: bool,
+    kf: (f64, f64),
+    t: f64,
+    x: [f64; 4],
+    integral: f64,
+) -> (f64, f64, f64) {
+    let (mgl, i, j, k) = (2.0 * 9.8 * 1.0, 1.5, 1.5, 100.0);
+    let (c, beta) = (mgl * j / (i + j), i / (i + j));
+    let [q, qd, qm, qmd] = x;
+    let r: Vec<f64> = (0..5)
+        .map(|n| 2.0 * 8f64.powi(n) * (8.0 * t + n as f64 * std::f64::consts::FRAC_PI_2).sin())
+        .collect();
+    let (z, zd) = (k * (q - qm), k * (qd - qmd));
+    let qdd = -(mgl * q.sin() + z) / i;
+    let q3 = -(mgl * q.cos() * qd + zd) / i;
+    let (e, ed, edd, e3) = (r[0] - q, r[1] - qd, r[2] - qdd, r[3] - q3);
+    let (u0, u0d, u0dd) = if robust_law {
+        let (kp, kv, ki) = (500.0, 200.0, 100.0);
+        (
+            kv * ed + kp * e + ki * integral,
+            kv * edd + kp * ed + ki * e,
+            kv * e3 + kp * edd + ki * ed,
+        )
+    } else {
+        let (a1, a2) = (500.0 / 3.0, 200.0 / 3.0);
+        (
+            (i + j) * (r[2] + a2 * ed + a1 * e) + mgl * q.sin(),
+            (i + j) * (r[3] + a2 * edd + a1 * ed) + mgl * q.cos() * qd,
+            (i + j) * (r[4] + a2 * e3 + a1 * edd) + mgl * (q.cos() * qdd - q.sin() * qd * qd),
+        )
+    };
+    let h0 = -c * q.sin() - beta * u0;
+    let h0d = -c * q.cos() * qd - beta * u0d;
+    let h0dd = c * q.sin() * qd * qd - c * q.cos() * qdd - beta * u0dd;
+    let corrective = -j / k * h0dd;
+    let fast = kf.0 * (z - h0) + kf.1 * (zd - h0d);
+    (u0, corrective, fast)
+}
+
+/// Largest relative deviation of the generic law from the closed form over 50 seeded states,
+/// with manifold-derivative step `h` (s).
+fn closed_form_deviation(robust_law: bool, kf: (f64, f64), h: f64) -> f64 {
+    let mut s = common::Sampler::new(63);
+    let rigid = if robust_law {
+        robust_rigid()
+    } else {
+        spong_rigid()
+    };
+    let law = single_law(
+        rigid,
+        CompositeParts::composite(FastGains::real_time(kf.0, kf.1)),
+        8.0,
+    )
+    .with_derivative_step(h)
+    .unwrap();
+    let mut worst = 0.0f64;
+    for _ in 0..50 {
+        let t = s.uniform(0.0, 10.0);
+        let v = s.vector(&[2.0, 16.0, 2.0, 16.0]);
+        let x = [v[0], v[1], v[0] + 0.02 * v[2], v[1] + 0.5 * v[3]];
+        let integral = s.uniform(-1.0, 1.0);
+        let mut state = law.initial_state();
+        state.error_integral = Vector1::new(integral);
+        let sensors =
+            JointSensors::from_state(&Vector2::new(x[0], x[2]), &Vector2::new(x[1], x[3]));
+        let out = law.update(&mut state, t, &sensors);
+        let (u0, corrective, fast) = analytic_single_link(robust_law, kf, t, x, integral);
+        let scale = u0.abs() + corrective.abs() + fast.abs();
+        common::assert_close("u0", out.terms.rigid[0], u0, 1e-12, scale);
+        worst = worst
+            .max((out.terms.corrective[0] - corrective).abs() / scale)
+            .max((out.terms.fast[0] - fast).abs() / scale);
+    }
+    worst
+}
+
+#[test]
+fn single_link_laws_match_closed_form_derivatives() {
+    // The generic law differentiates H₀ by central differences along the model's Taylor path
+    // (error O(h²)); against the hand-derived single-link expressions at 50 seeded states:
+    // ≤ 1e-4 relative at the default h = 1 ms, and 100× closer at h = 0.1 ms.
+    for (robust_law, kf) in [(true, (5.0, 5.0)), (false, (1.0, 1.0))] {
+        let coarse = closed_form_deviation(robust_law, kf, 1e-3);
+        let fine = closed_form_deviation(robust_law, kf, 1e-4);
+        eprintln!(
+            "closed form, robust = {robust_law}: h = 1 ms {coarse:.2e}, h = 0.1 ms {fine:.2e}"
+        );
+        assert!(coarse < 1e-4, "{coarse}");
+        assert!(
+            fine < 2e-2 * coarse.max(1e-12) || fine < 1e-9,
+            "{fine} vs {coarse}"
+        );
+    }
+}
+
+#[test]
+fn pid_integrator_holds_while_saturated_and_pushing_out() {
+    // u₀ alone, so that the command is the PID's 500 · e = 1000 N·m.
+    let law = ElasticJointComposite::new(
+        nominal_single_model(),
+        robust_rigid(),
+        CompositeParts::rigid_only(),
+        Sinusoid::<f64, 1>::zero_phase(2.0, 8.0).unwrap(),
+        TorqueLimits::symmetric(Vector1::new(10.0)).unwrap(),
+        PERIOD_S,
+    )
+    .unwrap();
+    let mut state = law.initial_state();
+    // At t = π/16 s the reference is at +2 rad: a large positive error saturates u at +10.
+    let t = std::f64::consts::PI / 16.0;
+    let sensors = JointSensors::from_state(&Vector2::zeros(), &Vector2::zeros());
+    let out = law.update(&mut state, t, &sensors);
+    assert!(out.saturated() && out.unsaturated[0] > 10.0);
+    assert_eq!(state.error_integral[0], 0.0, "integrated into the limit");
+    // Without the limit the same sample integrates e · 1 ms.
+    let free = single_law(robust_rigid(), CompositeParts::rigid_only(), 8.0);
+    let mut state = free.initial_state();
+    free.update(&mut state, t, &sensors);
+    common::assert_close(
+        "integral",
+        state.error_integral[0],
+        2.0 * PERIOD_S,
+        1e-12,
+        1e-12,
+    );
+}
+
+#[test]
+fn closed_loop_runs_are_bit_identical() {
+    let plant = SingleLinkElasticJoint::worst_case();
+    let a = run_single(&plant, &robust(8.0, false), 2.0);
+    let b = run_single(&plant, &robust(8.0, false), 2.0);
+    assert_eq!(a.state, b.state);
+    assert_eq!(a.torque, b.torque);
+}
+
+#[test]
+fn bad_gains_and_periods_are_rejected_with_the_field_name() {
+    let bad = ElasticJointComposite::new(
+        nominal_single_model(),
+        RigidLaw::Pid {
+            kp: Vector1::new(500.0),
+            kv: Vector1::new(f64::NAN),
+            ki: Vector1::new(100.0),
+        },
+        CompositeParts::rigid_only(),
+        Sinusoid::<f64, 1>::zero_phase(2.0, 8.0).unwrap(),
+        TorqueLimits::unlimited(),
+        PERIOD_S,
+    );
+    assert_eq!(
+        bad.unwrap_err().to_string(),
+        "kv[0]: must be finite, got NaN"
+    );
+    let bad = ElasticJointComposite::new(
+        nominal_single_model(),
+        robust_rigid(),
+        CompositeParts::composite(FastGains::real_time(-1.0, 5.0)),
+        Sinusoid::<f64, 1>::zero_phase(2.0, 8.0).unwrap(),
+        TorqueLimits::unlimited(),
+        PERIOD_S,
+    );
+    assert_eq!(
+        bad.unwrap_err().to_string(),
+        "fast_kp[0]: must be >= 0, got -1"
+    );
+    let bad = ElasticJointComposite::new(
+        nominal_single_model(),
+        robust_rigid(),
+        CompositeParts::rigid_only(),
+        Sinusoid::<f64, 1>::zero_phase(2.0, 8.0).unwrap(),
+        TorqueLimits::unlimited(),
+        0.0,
+    );
+    assert_eq!(bad.unwrap_err().to_string(), "period_s: must be > 0, got 0");
+    let bad = ControllerModel::new(
+        PendulumLink::new(2.0, 1.0, 1.5, 9.8).unwrap(),
+        Vector1::new(0.0),
+        Vector1::new(100.0),
+    );
+    assert_eq!(
+        bad.unwrap_err().to_string(),
+        "motor_inertia_kg_m2[0]: must be > 0, got 0"
+    );
+}
+
 // ---------------------------------------------------------------- two link (§6.2)
 
 type TwoLaw = ElasticJointComposite<f64, PlanarTwoLink<f64>, ExponentialReference<f64, 2>, 2>;
 
+/// The paper adds "a saturation block" (Fig. 11) without giving its level; we clip each motor
+/// torque at ±100 N·m, which the composite law reaches during the first 0.1 s.
 const TWO_LINK_TORQUE_LIMIT_NM: f64 = 100.0;
 
-fn two_law(parts: CompositeParts<f64, 2>) -> TwoLaw {
+/// Eq. 85 PID, eq. 86 fast PD (1, 1, on dη/dt unless `stretched`), eq. 88 reference as printed,
+/// nominal model copy, torque limit `limit` (None: unlimited).
+fn two_law(parts: CompositeParts<f64, 2>, limit: Option<f64>) -> TwoLaw {
     ElasticJointComposite::new(
         ControllerModel::from_robot(&TwoLinkElasticJoint::<f64>::paper()),
-        // eq. 85
         RigidLaw::Pid {
             kp: Vector2::new(500.0, 200.0),
             kv: Vector2::new(50.0, 50.0),
@@ -312,10 +541,17 @@ fn two_law(parts: CompositeParts<f64, 2>) -> TwoLaw {
         },
         parts,
         ExponentialReference::seed004_eq88(),
-        TorqueLimits::symmetric(Vector2::repeat(TWO_LINK_TORQUE_LIMIT_NM)).unwrap(),
+        match limit {
+            Some(l) => TorqueLimits::symmetric(Vector2::repeat(l)).unwrap(),
+            None => TorqueLimits::unlimited(),
+        },
         PERIOD_S,
     )
     .unwrap()
+}
+
+fn composite2(stretched: bool) -> CompositeParts<f64, 2> {
+    CompositeParts::composite(fast(1.0, 1.0, stretched))
 }
 
 fn run_two<P: Plant<f64, 4, 2>>(
@@ -323,76 +559,132 @@ fn run_two<P: Plant<f64, 4, 2>>(
     law: &TwoLaw,
     duration_s: f64,
 ) -> Trace<f64, 4, 2, CompositeTerms<f64, 2>> {
-    run(plant, law, measure::<4, 2>, zero_state(), timing(duration_s))
+    run(
+        plant,
+        law,
+        measure::<4, 2>,
+        zero_state(),
+        timing(duration_s),
+    )
+}
+
+fn two_norms(trace: &Trace<f64, 4, 2, CompositeTerms<f64, 2>>) -> Norms {
+    norms(trace, &ExponentialReference::<f64, 2>::seed004_eq88(), 3.0)
+}
+
+fn saturated_samples(trace: &Trace<f64, 4, 2, CompositeTerms<f64, 2>>) -> usize {
+    trace
+        .terms
+        .iter()
+        .zip(&trace.torque)
+        .filter(|(tm, u)| (tm.rigid + tm.corrective + tm.fast - **u).abs().max() > 0.0)
+        .count()
 }
 
 #[test]
-fn two_link_figures() {
+fn two_link_composite_tracks_eq88_under_saturation() {
     let plant = TwoLinkElasticJoint::<f64>::paper();
-    let reference = ExponentialReference::<f64, 2>::seed004_eq88();
-    for (name, parts) in [
-        ("composite", CompositeParts::composite(fast(1.0, 1.0, false))),
-        ("composite-stretched", CompositeParts::composite(fast(1.0, 1.0, true))),
-        ("rigid", CompositeParts::rigid_only()),
-    ] {
-        let trace = run_two(&plant, &two_law(parts), 10.0);
-        let n = norms(&trace, &reference, 3.0);
-        let sat = trace
-            .terms
-            .iter()
-            .zip(&trace.torque)
-            .filter(|(tm, u)| {
-                let un = tm.rigid + tm.corrective + tm.fast;
-                (un - **u).abs().max() > 0.0
-            })
-            .count();
-        eprintln!(
-            "two-link {name}: div={:?} inf={:.4} inf_after3={:.5} two_t={:.4} |u|max={:.1} saturated samples={sat}",
-            trace.diverged_at, n.inf, n.inf_after, n.two_time, n.torque_inf
+    for stretched in [false, true] {
+        let trace = run_two(
+            &plant,
+            &two_law(composite2(stretched), Some(TWO_LINK_TORQUE_LIMIT_NM)),
+            10.0,
         );
+        let free = run_two(&plant, &two_law(composite2(stretched), None), 10.0);
+        let n = two_norms(&trace);
+        let nf = two_norms(&free);
+        let sat = saturated_samples(&trace);
+        eprintln!(
+            "two-link composite, stretched = {stretched}: limited {n:?}, {sat} saturated samples; unlimited {nf:?}"
+        );
+        assert_eq!(trace.diverged_at, None);
+        assert!(sat > 0, "the limit never acted");
+        assert!(n.torque_inf <= TWO_LINK_TORQUE_LIMIT_NM);
+        assert!(nf.torque_inf > TWO_LINK_TORQUE_LIMIT_NM, "{nf:?}");
+        assert!(n.inf < 0.1, "{n:?}");
+        assert!(n.inf_after < 0.01, "{n:?}");
     }
+}
+
+#[test]
+fn two_link_rigid_law_alone_fails() {
+    // Seed 004 Fig. 9: u₀ (eq. 85) alone. Unlimited, the fast dynamics diverge (the state goes
+    // non-finite); with the ±100 N·m limit the state stays finite but the links spin away.
+    let plant = TwoLinkElasticJoint::<f64>::paper();
+    let free = run_two(&plant, &two_law(CompositeParts::rigid_only(), None), 10.0);
+    let limited = run_two(
+        &plant,
+        &two_law(CompositeParts::rigid_only(), Some(TWO_LINK_TORQUE_LIMIT_NM)),
+        10.0,
+    );
+    let n = two_norms(&limited);
+    eprintln!(
+        "two-link u0 alone: unlimited diverged_at = {:?} (error max {:.3e} rad before); limited {n:?}, {} saturated samples",
+        free.diverged_at,
+        two_norms(&free).inf,
+        saturated_samples(&limited)
+    );
+    assert!(free.diverged_at.is_some() || two_norms(&free).inf > 1e6);
+    assert_eq!(limited.diverged_at, None);
+    assert!(n.inf_after > 10.0, "{n:?}");
+    assert!(saturated_samples(&limited) > limited.t.len() / 2);
 }
 
 fn perturbed_two_link(s: &mut common::Sampler) -> TwoLinkElasticJoint<f64> {
     let mut f = || s.uniform(0.5, 1.5);
-    let links = [
-        PlanarLinkParams {
-            mass_kg: f(),
-            length_m: f(),
-            com_distance_m: 0.5 * f(),
-            inertia_kg_m2: f(),
-        },
-        PlanarLinkParams {
-            mass_kg: f(),
-            length_m: f(),
-            com_distance_m: 0.5 * f(),
-            inertia_kg_m2: f(),
-        },
+    let mut link = |nominal_com: f64| PlanarLinkParams {
+        mass_kg: f(),
+        length_m: f(),
+        com_distance_m: nominal_com * f(),
+        inertia_kg_m2: f(),
+    };
+    let links = [link(0.5), link(0.5)];
+    let joints = [
+        JointParams::undamped(100.0, s.uniform(0.5, 1.5)),
+        JointParams::undamped(100.0, s.uniform(0.5, 1.5)),
     ];
-    let joints = [JointParams::undamped(100.0, f()), JointParams::undamped(100.0, f())];
     ElasticJointRobot::new(PlanarTwoLink::new(links, 9.8).unwrap(), joints).unwrap()
 }
 
-#[test]
-fn two_link_random_variation() {
+/// (worst max error, worst max error after 3 s, number of draws with an error above 1 rad after
+/// 3 s) over 100 seeded ±50 % draws.
+fn variation_sweep(stretched: bool) -> (f64, f64, usize) {
     let mut s = common::Sampler::new(4);
-    let law = two_law(CompositeParts::composite(fast(1.0, 1.0, false)));
-    let reference = ExponentialReference::<f64, 2>::seed004_eq88();
-    let mut worst = (0.0f64, 0.0f64);
-    let mut diverged = 0;
-    for _ in 0..100 {
+    let law = two_law(composite2(stretched), Some(TWO_LINK_TORQUE_LIMIT_NM));
+    let (mut worst_inf, mut worst_after, mut lost) = (0.0f64, 0.0f64, 0);
+    for draw in 0..100 {
         let plant = perturbed_two_link(&mut s);
         let trace = run_two(&plant, &law, 10.0);
-        if trace.diverged_at.is_some() {
-            diverged += 1;
-            continue;
+        assert_eq!(trace.diverged_at, None, "draw {draw}: {plant:?}");
+        let n = two_norms(&trace);
+        worst_inf = worst_inf.max(n.inf);
+        worst_after = worst_after.max(n.inf_after);
+        if n.inf_after > 1.0 {
+            lost += 1;
         }
-        let n = norms(&trace, &reference, 3.0);
-        worst.0 = worst.0.max(n.inf);
-        worst.1 = worst.1.max(n.inf_after);
     }
-    eprintln!("two-link ±50 %: diverged {diverged}/100, worst inf {:.4}, worst after 3 s {:.5}", worst.0, worst.1);
+    eprintln!(
+        "two-link ±50 %, stretched = {stretched}: worst max error {worst_inf:.4} rad, worst after 3 s {worst_after:.5} rad, {lost}/100 draws above 1 rad after 3 s"
+    );
+    (worst_inf, worst_after, lost)
 }
 
-#[allow(dead_code)]
-fn unused<L: ControlLaw<f64, 1>>(_l: L) {}
+#[test]
+fn two_link_stable_under_50_percent_parameter_variation() {
+    // 100 seeded draws: every mass, length, CoM distance, link inertia and motor inertia of the
+    // plant scaled by an independent factor uniform in [0.5, 1.5]; stiffness k = 100 kept (as in
+    // Table 1, and because the law's z = K̂(q_link − q_motor) uses K̂). Controller nominal,
+    // eq. 86's K_vf = 1 on dη/dt.
+    let (worst_inf, worst_after, lost) = variation_sweep(false);
+    assert_eq!(lost, 0);
+    assert!(worst_inf < 0.5, "{worst_inf}");
+    assert!(worst_after < 0.25, "{worst_after}");
+}
+
+#[test]
+fn two_link_stretched_time_fast_gain_loses_draws_under_variation() {
+    // The same sweep with K_vf = 1 on dη/dτ (0.1 on dη/dt): too little fast damping; some
+    // draws lose the links (finite state, torque saturated, error > 1 rad after 3 s).
+    let (_, _, lost) = variation_sweep(true);
+    assert!(lost > 0);
+}

@@ -215,9 +215,7 @@ impl<T: RealField + Copy, R: RigidLinks<T, LINKS>, const LINKS: usize>
         Self {
             links: robot.links().clone(),
             motor_inertia_kg_m2: SVector::from_fn(|i, _| {
-                joints
-                    .get(i)
-                    .map_or_else(T::one, |j| j.motor_inertia_kg_m2)
+                joints.get(i).map_or_else(T::one, |j| j.motor_inertia_kg_m2)
             }),
             stiffness_nm_per_rad: SVector::from_fn(|i, _| {
                 joints
@@ -442,46 +440,46 @@ where
         let u0 = self.rigid_command(t, &q, &qd, &integral);
         let h0 = m.manifold(&q, &qd, &u0);
 
-        let (corrective, fast, eta, eta_rate) = if self.parts.corrective || self.parts.fast.is_some()
-        {
-            let h = self.derivative_step_s;
-            let two = T::one() + T::one();
-            let half = T::one() / two;
-            let sixth = T::one() / (two + two + two);
-            // Link acceleration and jerk from the model's link rows, at the measured z, ż.
-            let qdd = m.link_acceleration(&q, &qd, &z);
-            let qddd = (m.link_acceleration(&(q + qd * h), &(qd + qdd * h), &(z + zd * h))
-                - m.link_acceleration(&(q - qd * h), &(qd - qdd * h), &(z - zd * h)))
-                / (two * h);
-            // H₀ along the Taylor path at t ± h: exact for the cubic path, O(h²) overall.
-            let h0_at = |s: T| {
-                let qs = q + qd * s + qdd * (half * s * s) + qddd * (sixth * s * s * s);
-                let qds = qd + qdd * s + qddd * (half * s * s);
-                let is = integral + e * s + ed * (half * s * s);
-                let u0s = self.rigid_command(t + s, &qs, &qds, &is);
-                m.manifold(&qs, &qds, &u0s)
-            };
-            let ahead = h0_at(h);
-            let behind = h0_at(-h);
-            let h0_rate = (ahead - behind) / (two * h);
-            let h0_accel = (ahead - h0 * two + behind) / (h * h);
-            // ε u₁ = ε B₂⁻¹ Ḧ₀ = −J K⁻¹ Ḧ₀ (eq. 41 with Δa₂₀ = 0, ε K̄ = K per joint).
-            let corrective = if self.parts.corrective {
-                -m.motor_inertia_kg_m2
-                    .component_mul(&h0_accel.component_div(&k))
+        let (corrective, fast, eta, eta_rate) =
+            if self.parts.corrective || self.parts.fast.is_some() {
+                let h = self.derivative_step_s;
+                let two = T::one() + T::one();
+                let half = T::one() / two;
+                let sixth = T::one() / (two + two + two);
+                // Link acceleration and jerk from the model's link rows, at the measured z, ż.
+                let qdd = m.link_acceleration(&q, &qd, &z);
+                let qddd = (m.link_acceleration(&(q + qd * h), &(qd + qdd * h), &(z + zd * h))
+                    - m.link_acceleration(&(q - qd * h), &(qd - qdd * h), &(z - zd * h)))
+                    / (two * h);
+                // H₀ along the Taylor path at t ± h: exact for the cubic path, O(h²) overall.
+                let h0_at = |s: T| {
+                    let qs = q + qd * s + qdd * (half * s * s) + qddd * (sixth * s * s * s);
+                    let qds = qd + qdd * s + qddd * (half * s * s);
+                    let is = integral + e * s + ed * (half * s * s);
+                    let u0s = self.rigid_command(t + s, &qs, &qds, &is);
+                    m.manifold(&qs, &qds, &u0s)
+                };
+                let ahead = h0_at(h);
+                let behind = h0_at(-h);
+                let h0_rate = (ahead - behind) / (two * h);
+                let h0_accel = (ahead - h0 * two + behind) / (h * h);
+                // ε u₁ = ε B₂⁻¹ Ḧ₀ = −J K⁻¹ Ḧ₀ (eq. 41 with Δa₂₀ = 0, ε K̄ = K per joint).
+                let corrective = if self.parts.corrective {
+                    -m.motor_inertia_kg_m2
+                        .component_mul(&h0_accel.component_div(&k))
+                } else {
+                    SVector::zeros()
+                };
+                let eta = z - h0;
+                let eta_rate = zd - h0_rate;
+                let fast = match &self.parts.fast {
+                    Some(g) => g.kp.component_mul(&eta) + g.kv.component_mul(&eta_rate),
+                    None => SVector::zeros(),
+                };
+                (corrective, fast, eta, eta_rate)
             } else {
-                SVector::zeros()
+                (SVector::zeros(), SVector::zeros(), z - h0, SVector::zeros())
             };
-            let eta = z - h0;
-            let eta_rate = zd - h0_rate;
-            let fast = match &self.parts.fast {
-                Some(g) => g.kp.component_mul(&eta) + g.kv.component_mul(&eta_rate),
-                None => SVector::zeros(),
-            };
-            (corrective, fast, eta, eta_rate)
-        } else {
-            (SVector::zeros(), SVector::zeros(), z - h0, SVector::zeros())
-        };
 
         let terms = CompositeTerms {
             error_rad: e,
