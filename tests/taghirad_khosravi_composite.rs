@@ -521,6 +521,98 @@ fn bad_gains_and_periods_are_rejected_with_the_field_name() {
     );
 }
 
+/// The corrective term as printed in §6.1 and eq. 66, `u₁ = Ḧ₀` (so `ε u₁ = Ḧ₀/k`), instead of
+/// eq. 41's `u₁ = B₂⁻¹ Ḧ₀ = −J Ḧ₀`: rebuilt from the faithful law's terms
+/// (`Ḧ₀/k = −corrective/J`), everything else unchanged.
+struct PrintedCorrective(SingleLaw);
+
+impl ControlLaw<f64, 1> for PrintedCorrective {
+    type Sensors = JointSensors<f64, 1>;
+    type State = <SingleLaw as ControlLaw<f64, 1>>::State;
+    type Terms = CompositeTerms<f64, 1>;
+    fn initial_state(&self) -> Self::State {
+        self.0.initial_state()
+    }
+    fn update(
+        &self,
+        state: &mut Self::State,
+        t: f64,
+        sensors: &Self::Sensors,
+    ) -> flexarm::ctrl::Output<f64, 1, Self::Terms> {
+        let mut terms = self.0.update(state, t, sensors).terms;
+        terms.corrective = -terms.corrective / 1.5;
+        TorqueLimits::unlimited().output(terms.rigid + terms.corrective + terms.fast, terms)
+    }
+}
+
+#[test]
+fn single_link_printed_corrective_sign_degrades_the_robust_law() {
+    // Evidence for the eq. 66 / §6.1 discrepancy: with the printed u₁ = Ḧ₀ the robust law on the
+    // worst-case plant is worse than with eq. 41's u₁ = −J Ḧ₀, in both readings of K_vf.
+    let plant = SingleLinkElasticJoint::worst_case();
+    for stretched in [false, true] {
+        let faithful = single_norms(&run_single(&plant, &robust(8.0, stretched), 10.0), 8.0);
+        let printed = run(
+            &plant,
+            &PrintedCorrective(robust(8.0, stretched)),
+            measure::<2, 1>,
+            zero_state(),
+            timing(10.0),
+        );
+        let printed = single_norms(&printed, 8.0);
+        eprintln!("printed u1 = Ḧ0, stretched = {stretched}: {printed:?}\n  eq. 41: {faithful:?}");
+        assert!(
+            printed.two_time > faithful.two_time,
+            "{printed:?} vs {faithful:?}"
+        );
+        assert!(
+            printed.inf_after > faithful.inf_after,
+            "{printed:?} vs {faithful:?}"
+        );
+    }
+}
+
+#[test]
+fn single_link_manifold_with_the_printed_gravity_coefficient() {
+    // §6.1 prints H₀ = −4.9 sin q − u₀/2, i.e. M g L J/(I+J) = 4.9: Table 1's nominal values
+    // give 9.8 (eq. 65); 4.9 is what L = 0.5 (reading "2L = 1") gives. Diagnostic only: the
+    // robust law with a controller model of L = 0.5 on the worst-case plant.
+    let half = ControllerModel::new(
+        PendulumLink::new(2.0, 0.5, 1.5, 9.8).unwrap(),
+        Vector1::new(1.5),
+        Vector1::new(100.0),
+    )
+    .unwrap();
+    for stretched in [false, true] {
+        let law = ElasticJointComposite::new(
+            half,
+            robust_rigid(),
+            CompositeParts::composite(fast(5.0, 5.0, stretched)),
+            Sinusoid::<f64, 1>::zero_phase(2.0, 8.0).unwrap(),
+            TorqueLimits::unlimited(),
+            PERIOD_S,
+        )
+        .unwrap();
+        // H₀ at q = π/2 with u₀ = 0 is −MgLJ/(I+J) = −4.9.
+        let mut st = law.initial_state();
+        let out = law.update(
+            &mut st,
+            0.0,
+            &JointSensors::from_state(
+                &Vector2::new(std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2),
+                &Vector2::new(16.0, 16.0),
+            ),
+        );
+        let u0 = out.terms.rigid[0];
+        common::assert_close("H0", out.terms.manifold[0], -4.9 - 0.5 * u0, 1e-12, 1.0);
+        let n = single_norms(
+            &run_single(&SingleLinkElasticJoint::worst_case(), &law, 10.0),
+            8.0,
+        );
+        eprintln!("robust, controller L = 0.5, worst case, stretched = {stretched}: {n:?}");
+    }
+}
+
 // ---------------------------------------------------------------- two link (§6.2)
 
 type TwoLaw = ElasticJointComposite<f64, PlanarTwoLink<f64>, ExponentialReference<f64, 2>, 2>;
@@ -687,4 +779,47 @@ fn two_link_stretched_time_fast_gain_loses_draws_under_variation() {
     // draws lose the links (finite state, torque saturated, error > 1 rad after 3 s).
     let (_, _, lost) = variation_sweep(true);
     assert!(lost > 0);
+}
+
+#[test]
+fn the_laws_run_in_f32() {
+    // The embedded scalar: the same robust law in f32 agrees with f64 at one sample to 1e-3
+    // relative (the O(h²) central differences lose digits in f32, h = 1 ms).
+    let law32 = ElasticJointComposite::<f32, _, _, 1>::new(
+        ControllerModel::from_robot(&SingleLinkElasticJoint::<f32>::nominal()),
+        RigidLaw::Pid {
+            kp: Vector1::new(500.0f32),
+            kv: Vector1::new(200.0),
+            ki: Vector1::new(100.0),
+        },
+        CompositeParts::composite(FastGains::real_time(5.0f32, 5.0)),
+        Sinusoid::<f32, 1>::zero_phase(2.0, 8.0).unwrap(),
+        TorqueLimits::unlimited(),
+        1e-3,
+    )
+    .unwrap();
+    let law64 = robust(8.0, false);
+    let (q, qd) = ([0.3f64, 0.29], [2.0f64, 2.5]);
+    let mut s32 = law32.initial_state();
+    let mut s64 = law64.initial_state();
+    let u32 = law32.update(
+        &mut s32,
+        0.1,
+        &JointSensors::from_state(
+            &Vector2::new(q[0] as f32, q[1] as f32),
+            &Vector2::new(qd[0] as f32, qd[1] as f32),
+        ),
+    );
+    let u64 = law64.update(
+        &mut s64,
+        0.1,
+        &JointSensors::from_state(&Vector2::new(q[0], q[1]), &Vector2::new(qd[0], qd[1])),
+    );
+    common::assert_close(
+        "u f32 vs f64",
+        u32.torque[0] as f64,
+        u64.torque[0],
+        1e-3,
+        1.0,
+    );
 }
