@@ -40,7 +40,9 @@
 //! `u₁ = Ḧ₀` (eq. 66 and §6.1) contradicts eq. 41 with `B₂ = −J⁻¹` (eq. 14), which gives
 //! `u₁ = −J Ḧ₀`; the printed manifold `H₀ = −4.9 sin q − u₀/2` (§6.1) has half the gravity
 //! coefficient that eq. 65 gives with Table 1 (`M g L J/(I + J) = 9.8`); eq. 80–83 (two-link)
-//! are not the first-order expansion of eq. 72–73. The law implements eq. 37 and 41.
+//! are not the first-order expansion of eq. 72–73. The law implements eq. 37 and 41. Whether
+//! the printed fast rate gains multiply `dη/dt` or `dη/dτ` (`τ = t/√ε`, eq. 79) is not said;
+//! [`FastGains`] builds either.
 
 use crate::law::{ControlLaw, Output, TorqueLimits};
 use crate::trajectory::Trajectory;
