@@ -38,7 +38,6 @@
 use crate::trajectory::{Sample, Trajectory};
 use crate::{ControlLaw, Output, TorqueLimits};
 use flex_dyn::models::two_segment::TwoSegmentArm;
-use flex_dyn::validate::Field;
 use flex_dyn::{ParamError, State};
 use nalgebra::{RealField, SMatrix, SVector};
 
@@ -47,20 +46,6 @@ pub type Gain<T> = SMatrix<T, 1, 4>;
 
 fn cst<T: RealField + Copy>(x: f64) -> T {
     nalgebra::convert::<f64, T>(x)
-}
-
-fn param_error<T: RealField + Copy>(
-    field: &'static str,
-    index: Option<usize>,
-    requirement: &'static str,
-    value: T,
-) -> ParamError {
-    Field {
-        group: "",
-        index,
-        name: field,
-    }
-    .error(requirement, value)
 }
 
 /// What every law of this module measures: joint angle and rate, spring deflection and rate.
@@ -132,7 +117,7 @@ impl<T: RealField + Copy> RegulatorModel<T> {
     pub fn from_arm(arm: &TwoSegmentArm<T>) -> Result<Self, ParamError> {
         let p = arm.params();
         if p.gravity_mps2 != T::zero() {
-            return Err(param_error(
+            return Err(crate::validate::error(
                 "gravity_mps2",
                 None,
                 "must be 0: the seed 002 regulators model the horizontal arm",
@@ -292,7 +277,7 @@ impl<T: RealField + Copy> Poles<T> {
     pub fn conjugate_pairs(pairs: [(T, T); 2]) -> Result<Self, ParamError> {
         for (i, (re, im)) in pairs.iter().enumerate() {
             if !(re.is_finite() && *re < T::zero()) {
-                return Err(param_error(
+                return Err(crate::validate::error(
                     "poles",
                     Some(i),
                     "real part must be finite and < 0",
@@ -300,7 +285,7 @@ impl<T: RealField + Copy> Poles<T> {
                 ));
             }
             if !im.is_finite() {
-                return Err(param_error(
+                return Err(crate::validate::error(
                     "poles",
                     Some(i),
                     "imaginary part must be finite",
@@ -354,7 +339,7 @@ pub fn place_poles<T: RealField + Copy>(
     let a3b = a * a2b;
     let ctrb = SMatrix::<T, 4, 4>::from_columns(&[*b, ab, a2b, a3b]);
     let inv = ctrb.try_inverse().ok_or_else(|| {
-        param_error(
+        crate::validate::error(
             "poles",
             None,
             "cannot be placed: the linearization is not controllable",
@@ -371,7 +356,7 @@ pub fn place_poles<T: RealField + Copy>(
     if f.iter().all(|x| x.is_finite()) {
         Ok(f)
     } else {
-        Err(param_error(
+        Err(crate::validate::error(
             "poles",
             None,
             "give non-finite gains (controllability matrix ill-conditioned)",
@@ -885,7 +870,9 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> MixedRegulator<T, R> {
         let f = place_poles(&a, &b, poles)?;
         let t_inv = RegulatorModel::<T>::output_coordinate_map()
             .try_inverse()
-            .ok_or_else(|| param_error("poles", None, "output map singular", T::zero()))?;
+            .ok_or_else(|| {
+                crate::validate::error("poles", None, "output map singular", T::zero())
+            })?;
         let gain = f * t_inv / common.model.beta(T::zero());
         Ok(Self { common, gain })
     }
@@ -902,7 +889,12 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> MixedRegulator<T, R> {
     ) -> Result<Self, ParamError> {
         for (i, g) in gain.iter().enumerate() {
             if !g.is_finite() {
-                return Err(param_error("gain", Some(i), "must be finite", *g));
+                return Err(crate::validate::error(
+                    "gain",
+                    Some(i),
+                    "must be finite",
+                    *g,
+                ));
             }
         }
         Ok(Self {
@@ -984,7 +976,7 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> LinearRegulator<T, R> {
             rhs.fixed_rows_mut::<4>(0).copy_from(&prev);
             rhs[4] = if j == 0 { T::one() } else { T::zero() };
             let sol = lu.solve(&rhs).ok_or_else(|| {
-                param_error(
+                crate::validate::error(
                     "stiffness_nm_per_rad",
                     None,
                     "gives a singular regulator equation (eq. 7)",
@@ -1078,7 +1070,12 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> InversionLaw<T, R> {
     ) -> Result<Self, ParamError> {
         for (name, g) in [("position_gain", position_gain), ("rate_gain", rate_gain)] {
             if !(g.is_finite() && g < T::zero()) {
-                return Err(param_error(name, None, "must be finite and < 0", g));
+                return Err(crate::validate::error(
+                    name,
+                    None,
+                    "must be finite and < 0",
+                    g,
+                ));
             }
         }
         Ok(Self {
