@@ -5,5 +5,17 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# tests/firmware_qemu.rs runs the Cortex-M4F firmware in QEMU and fails (never skips) without
+# it: install Debian's qemu-system-arm when it is missing (as root, or through sudo).
+if ! command -v qemu-system-arm >/dev/null 2>&1; then
+  echo "== installing qemu-system-arm (for tests/firmware_qemu.rs)"
+  sudo=""
+  if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq qemu-system-arm >/dev/null
+fi
+# The firmware is built for thumbv7em-none-eabihf.
+rustup target add thumbv7em-none-eabihf >/dev/null 2>&1 || true
+
 echo "== Rust tests"
 cargo test --workspace --release

@@ -13,13 +13,14 @@
 //! an exact comparison) and decimals, then the ticks of the board's 25 MHz CMSDK timer 0 spent
 //! in set-up and in the loop. Under QEMU `-icount shift=0` one tick is 40 instructions; a
 //! calibration loop of known length is timed too, so the output proves that ratio.
-#![no_std]
-#![no_main]
+//!
+//! The same file also builds for the host (`cargo run --release --target <host triple>`), with
+//! the same no_std cores and their `libm` maths, printing the same lines with the timer
+//! figures left out: the test compares the two bit for bit.
+#![cfg_attr(target_os = "none", no_std)]
+#![cfg_attr(target_os = "none", no_main)]
 
 use core::fmt::Write;
-use core::panic::PanicInfo;
-use cortex_m_rt::entry;
-use cortex_m_semihosting::{debug, hio};
 use flex_ctrl::laws::deluca_siciliano::{DeLucaSiciliano, GravityCompensation, JointSensors};
 use flex_ctrl::{ControlLaw, TorqueLimits};
 use flex_dyn::models::flexible_link::{FlexibleArmParams, TwoLinkFlexibleArm};
@@ -35,6 +36,7 @@ const CALIBRATION_ITERATIONS: u32 = 1_000_000;
 
 /// CMSDK APB timer 0 of the MPS2 board (AN386 §3.7), clocked by the 25 MHz SYSCLK: a 32-bit
 /// down-counter, so 171 s of (virtual) time before it wraps — far more than this run needs.
+#[cfg(target_os = "none")]
 mod timer {
     use core::ptr::{read_volatile, write_volatile};
 
@@ -64,7 +66,18 @@ mod timer {
     }
 }
 
+/// On the host there is no board timer: every reading is 0 and the timer lines are not printed.
+#[cfg(not(target_os = "none"))]
+mod timer {
+    pub const HZ: u32 = 0;
+    pub fn start() {}
+    pub fn now() -> u32 {
+        0
+    }
+}
+
 /// Exactly `2 n` instructions (`subs`, `bne`) plus a handful around them.
+#[cfg(target_os = "none")]
 fn calibration_loop(n: u32) {
     // SAFETY: register-only loop, no memory or stack access.
     unsafe {
@@ -77,6 +90,9 @@ fn calibration_loop(n: u32) {
         );
     }
 }
+
+#[cfg(not(target_os = "none"))]
+fn calibration_loop(_n: u32) {}
 
 type Arm = TwoLinkFlexibleArm<f32>;
 type Law = DeLucaSiciliano<f32, 2, 2, 6>;
@@ -103,28 +119,56 @@ fn setup() -> Result<(Arm, Law, State<f32, 6>), flex_dyn::ParamError> {
     Ok((arm, law, start))
 }
 
-fn exit(ok: bool) -> ! {
-    debug::exit(if ok {
-        debug::EXIT_SUCCESS
-    } else {
-        debug::EXIT_FAILURE
-    });
-    // Only reached without a debugger / semihosting host: park the core.
-    loop {
-        cortex_m::asm::wfi();
+#[cfg(target_os = "none")]
+mod device {
+    use core::fmt::Write;
+    use core::panic::PanicInfo;
+    use cortex_m_rt::entry;
+    use cortex_m_semihosting::{debug, hio};
+
+    fn exit(ok: bool) -> ! {
+        debug::exit(if ok {
+            debug::EXIT_SUCCESS
+        } else {
+            debug::EXIT_FAILURE
+        });
+        // Only reached without a debugger / semihosting host: park the core.
+        loop {
+            cortex_m::asm::wfi();
+        }
+    }
+
+    #[entry]
+    fn main() -> ! {
+        let Ok(mut out) = hio::hstdout() else {
+            exit(false)
+        };
+        let ok = super::run(&mut out, true).is_ok();
+        exit(ok)
+    }
+
+    #[panic_handler]
+    fn panic(info: &PanicInfo) -> ! {
+        if let Ok(mut out) = hio::hstdout() {
+            let _ = writeln!(out, "status panic {info}");
+        }
+        exit(false)
     }
 }
 
-#[entry]
-fn main() -> ! {
-    let Ok(mut out) = hio::hstdout() else {
-        exit(false)
-    };
-    let ok = run(&mut out).is_ok();
-    exit(ok)
+/// Host build: the same run, printed to stdout; exit status 1 if it failed.
+#[cfg(not(target_os = "none"))]
+fn main() {
+    let mut out = String::new();
+    let ok = run(&mut out, false).is_ok();
+    print!("{out}");
+    if !ok {
+        std::process::exit(1);
+    }
 }
 
-fn run(out: &mut hio::HostStream) -> Result<(), core::fmt::Error> {
+/// The experiment; `timed` adds the board timer's figures.
+fn run(out: &mut impl Write, timed: bool) -> Result<(), core::fmt::Error> {
     writeln!(
         out,
         "flexarm-firmware De Luca-Siciliano eq. 8, f32, {STEPS} steps of 1 ms, {SUBSTEPS} RK4 sub-steps"
@@ -142,6 +186,8 @@ fn run(out: &mut hio::HostStream) -> Result<(), core::fmt::Error> {
         }
     };
     let t2 = timer::now();
+    // This law is stateless (State = ()); the variable keeps the loop the shape every law's has.
+    #[allow(clippy::let_unit_value)]
     let mut ctrl = law.initial_state();
     let mut failed_at = None;
     for k in 0..STEPS {
@@ -172,26 +218,20 @@ fn run(out: &mut hio::HostStream) -> Result<(), core::fmt::Error> {
             writeln!(out, "{name}{i} 0x{:08x} {x:e}", x.to_bits())?;
         }
     }
-    writeln!(out, "timer_hz {}", timer::HZ)?;
-    writeln!(
-        out,
-        "calibration_instructions {}",
-        2 * CALIBRATION_ITERATIONS
-    )?;
-    writeln!(out, "calibration_ticks {}", t1.wrapping_sub(t0))?;
-    writeln!(out, "setup_ticks {}", t2.wrapping_sub(t1))?;
-    writeln!(out, "loop_ticks {}", t3.wrapping_sub(t2))?;
-    writeln!(out, "loop_steps {STEPS}")?;
+    if timed {
+        writeln!(out, "timer_hz {}", timer::HZ)?;
+        writeln!(
+            out,
+            "calibration_instructions {}",
+            2 * CALIBRATION_ITERATIONS
+        )?;
+        writeln!(out, "calibration_ticks {}", t1.wrapping_sub(t0))?;
+        writeln!(out, "setup_ticks {}", t2.wrapping_sub(t1))?;
+        writeln!(out, "loop_ticks {}", t3.wrapping_sub(t2))?;
+        writeln!(out, "loop_steps {STEPS}")?;
+    }
     if failed_at.is_some() {
         return Err(core::fmt::Error);
     }
     Ok(())
-}
-
-#[panic_handler]
-fn panic(info: &PanicInfo) -> ! {
-    if let Ok(mut out) = hio::hstdout() {
-        let _ = writeln!(out, "status panic {info}");
-    }
-    exit(false)
 }
