@@ -429,53 +429,132 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
     /// M(q) and c(q, q̇) by projecting the inertia forces of every mass element on the
     /// Jacobian of its point, M = Σ ∫ Jᵀ J dm, c = Σ ∫ Jᵀ (J̇ q̇) dm (Kane's form of Lagrange's
     /// equations), the integrals over each link reduced to its Gram matrix.
+    ///
+    /// The point Jacobian of link i is structured (`docs/models.md`): with uᵢ(x) = x nᵢ − wᵢ(x) eᵢ,
+    /// J(x) = J_oᵢ + uᵢ(x) aᵢᵀ + nᵢ φᵢ(x)ᵀ Sᵢ (Sᵢ selects δᵢ), so ∫ Jᵀ J dm is a handful of
+    /// rank-one and rank-two updates of the columns link i moves — θ₁ … θᵢ and δ₁ … δᵢ, those of
+    /// later links are zero — plus the constant Gram block on δᵢ. Only the upper triangle is
+    /// accumulated and mirrored at the end, so M is exactly symmetric.
     fn inertia_terms(
         &self,
         q: &SVector<T, N>,
         qd: &SVector<T, N>,
     ) -> (SMatrix<T, N, N>, SVector<T, N>) {
+        let two = cst::<T>(2.0);
+        let half = cst::<T>(0.5);
         let mut mass = self.rotary_inertia;
         let mut coriolis = SVector::<T, N>::zeros();
-        let mut origin = PointKinematics {
-            position: Vector2::zeros(),
-            jacobian: SMatrix::zeros(),
-            velocity_product: Vector2::zeros(),
-        };
+        // Jacobian (rows x, y) and velocity product of the origin of link i (tip of i − 1).
+        let mut jo = [[T::zero(); N]; 2];
+        let mut nuo = [T::zero(); 2];
         for i in 0..L {
-            let f = self.link_frame(i, q, qd);
+            let a = &self.angle_rows[i];
             let g = &self.gram[i];
-            let (a0, ax) = (&origin.jacobian, &f.jac_x);
-            let (n0, nx) = (&origin.velocity_product, &f.nu_x);
-            // Weighted sums Σ_b G_ab A_b and Σ_b G_ab ν_b for each basis function a.
-            let mut w0 = a0 * g.g00 + ax * g.g01;
-            let mut wx = a0 * g.g01 + ax * g.g11;
-            let mut v0 = n0 * g.g00 + nx * g.g01;
-            let mut vx = n0 * g.g01 + nx * g.g11;
+            let base = Self::delta_index(i, 0);
+            // Columns link i moves: θ₁ … θᵢ, then δ₁ … δᵢ (contiguous from index L).
+            let active = (i + 1) * (1 + M);
+            let col = |p: usize| if p <= i { p } else { L + p - (i + 1) };
+
+            let alpha = a.dot(q);
+            let alpha_dot = a.dot(qd);
+            let (s, c) = alpha.sin_cos();
+            let (e, n) = ([c, s], [-s, c]);
+            let w2 = alpha_dot * alpha_dot;
+            // δ-weighted moments: Σ g0ⱼ δⱼ, Σ g0ⱼ δ̇ⱼ, Φ δ, δᵀ Φ δ, δ̇ᵀ Φ δ.
+            let mut g0d = T::zero();
+            let mut g0dd = T::zero();
+            let mut gd = [T::zero(); M];
             for j in 0..M {
-                w0 += f.jac_mode[j] * g.g0[j];
-                wx += f.jac_mode[j] * g.g1[j];
-                v0 += f.nu_mode[j] * g.g0[j];
-                vx += f.nu_mode[j] * g.g1[j];
-            }
-            mass += a0.transpose() * w0 + ax.transpose() * wx;
-            coriolis += a0.transpose() * v0 + ax.transpose() * vx;
-            for j in 0..M {
-                let mut wj = a0 * g.g0[j] + ax * g.g1[j];
-                let mut vj = n0 * g.g0[j] + nx * g.g1[j];
+                g0d += g.g0[j] * q[base + j];
+                g0dd += g.g0[j] * qd[base + j];
                 for k in 0..M {
-                    wj += f.jac_mode[k] * g.gmm[(j, k)];
-                    vj += f.nu_mode[k] * g.gmm[(j, k)];
+                    gd[j] += g.gmm[(j, k)] * q[base + k];
                 }
-                mass += f.jac_mode[j].transpose() * wj;
-                coriolis += f.jac_mode[j].transpose() * vj;
             }
+            let mut dgd = T::zero();
+            let mut ddgd = T::zero();
+            for j in 0..M {
+                dgd += q[base + j] * gd[j];
+                ddgd += qd[base + j] * gd[j];
+            }
+
+            // ū = ∫ u dm, ∫ |u|² dm; t = J_oᵀ n, p = J_oᵀ ū; z = p + S ᵀ g1 + ½ ∫|u|² a, so that
+            // ∫ Jᵀ J dm = g00 J_oᵀ J_o + z aᵀ + a zᵀ + t (Sᵀg0)ᵀ + (Sᵀg0) tᵀ + Sᵀ Φ S.
+            let ubar = [n[0] * g.g01 - e[0] * g0d, n[1] * g.g01 - e[1] * g0d];
+            let uu_half = (g.g11 + dgd) * half;
+            let mut z = [T::zero(); N];
+            let mut t = [T::zero(); N];
+            let mut s0 = [T::zero(); N];
+            for p in 0..active {
+                let r = col(p);
+                t[r] = jo[0][r] * n[0] + jo[1][r] * n[1];
+                z[r] = jo[0][r] * ubar[0] + jo[1][r] * ubar[1] + uu_half * a[r];
+            }
+            for j in 0..M {
+                z[base + j] += g.g1[j];
+                s0[base + j] = g.g0[j];
+            }
+            for pc in 0..active {
+                let cc = col(pc);
+                for pr in 0..=pc {
+                    let r = col(pr);
+                    mass[(r, cc)] += g.g00 * (jo[0][r] * jo[0][cc] + jo[1][r] * jo[1][cc])
+                        + (z[r] * a[cc] + a[r] * z[cc])
+                        + (t[r] * s0[cc] + s0[r] * t[cc]);
+                }
+            }
+            for kc in 0..M {
+                for kr in 0..=kc {
+                    mass[(base + kr, base + kc)] += g.gmm[(kr, kc)];
+                }
+            }
+
+            // ν(x) = ν_o − α̇² (x e + w n) − 2 α̇ ẇ e; c = J_oᵀ ∫ν dm + a ∫uᵀν dm + Sᵀ ∫φ nᵀν dm.
+            let en0 = e[0] * nuo[0] + e[1] * nuo[1];
+            let nn0 = n[0] * nuo[0] + n[1] * nuo[1];
+            let nubar = [
+                g.g00 * nuo[0] - w2 * (g.g01 * e[0] + g0d * n[0]) - two * alpha_dot * g0dd * e[0],
+                g.g00 * nuo[1] - w2 * (g.g01 * e[1] + g0d * n[1]) - two * alpha_dot * g0dd * e[1],
+            ];
+            let unu = g.g01 * nn0 - g0d * en0 + two * alpha_dot * ddgd;
+            for p in 0..active {
+                let r = col(p);
+                coriolis[r] += jo[0][r] * nubar[0] + jo[1][r] * nubar[1] + a[r] * unu;
+            }
+            for j in 0..M {
+                coriolis[base + j] += g.g0[j] * nn0 - w2 * gd[j];
+            }
+
             if i + 1 < L {
-                origin = self.tip_of(i, &f, &origin);
+                // The tip: J = J_o + u(ℓ) aᵀ + n φ(ℓ)ᵀ S, ν = ν_o − α̇² (ℓ e + w(ℓ) n) − 2 α̇ ẇ(ℓ) e.
+                let len = self.params.links[i].length_m;
+                let md = &self.modes[i];
+                let mut w_tip = T::zero();
+                let mut wd_tip = T::zero();
+                for j in 0..M {
+                    w_tip += md.phi_tip[j] * q[base + j];
+                    wd_tip += md.phi_tip[j] * qd[base + j];
+                }
+                for row in 0..2 {
+                    let u_tip = n[row] * len - e[row] * w_tip;
+                    for p in 0..active {
+                        let r = col(p);
+                        jo[row][r] += u_tip * a[r];
+                    }
+                    for j in 0..M {
+                        jo[row][base + j] += n[row] * md.phi_tip[j];
+                    }
+                    nuo[row] -=
+                        w2 * (e[row] * len + n[row] * w_tip) + two * alpha_dot * wd_tip * e[row];
+                }
             }
         }
-        // Round-off makes the accumulated sum asymmetric in the last bits; the Cholesky solve
-        // reads one triangle, the property tests read both.
-        ((mass + mass.transpose()) * cst::<T>(0.5), coriolis)
+        for cc in 0..N {
+            for r in 0..cc {
+                mass[(cc, r)] = mass[(r, cc)];
+            }
+        }
+        (mass, coriolis)
     }
 
     /// Position, Jacobian ∂x/∂q = (J_θ J_δ) and J̇ q̇ of the real (deformed) tip x = h(θ, δ).
