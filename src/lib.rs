@@ -7,6 +7,7 @@ pub use flex_ctrl as ctrl;
 pub use flex_dyn as dyn_core;
 
 pub mod closed_loop;
+pub mod experiments;
 pub mod result;
 
 pub use result::{FlexarmError, Metrics, ScenarioError, SimResult, SimulationError, Table};
