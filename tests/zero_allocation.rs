@@ -1,13 +1,17 @@
 //! The step path allocates nothing: a counting global allocator sees zero allocations over 10⁵
-//! integration steps of every model (after setup), and sees the one allocation made on purpose.
-//! Closed-loop experiments join this list as their laws land.
+//! integration steps of every model and over 10⁵ closed-loop steps (sensors, law update, plant
+//! sub-steps; no `Trace` recording) of every paper experiment in `flexarm::experiments`, in f64
+//! and f32, after setup — and sees the one allocation made on purpose.
 
+use flexarm::ctrl::laws::deluca_siciliano::GravityCompensation;
+use flexarm::ctrl::ControlLaw;
 use flexarm::dyn_core::friction::{Friction, JointFriction, WithFriction};
 use flexarm::dyn_core::models::elastic_joint::{SingleLinkElasticJoint, TwoLinkElasticJoint};
 use flexarm::dyn_core::models::flexible_link::{FlexibleArmParams, TwoLinkFlexibleArm};
 use flexarm::dyn_core::models::two_segment::TwoSegmentArm;
-use flexarm::dyn_core::nalgebra::SVector;
+use flexarm::dyn_core::nalgebra::{RealField, SVector};
 use flexarm::dyn_core::{integrate, Method, Plant, State};
+use flexarm::experiments::{self as ex, ClosedLoop};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::hint::black_box;
@@ -120,4 +124,116 @@ fn integrating_every_model_allocates_nothing() {
             "two-link elastic joint, {method:?}"
         );
     }
+}
+
+/// Allocations over [`STEPS`] closed-loop steps of `lp` after setup (a diverged state would
+/// restart the loop; none of these experiments diverges, which the step count checks).
+fn closed_loop_allocates<T, P, L, const N: usize, const U: usize>(
+    mut lp: ClosedLoop<T, P, L, N, U>,
+) -> usize
+where
+    T: RealField + Copy,
+    P: Plant<T, N, U>,
+    L: ControlLaw<T, U>,
+{
+    let mut ok = 0usize;
+    let n = allocations_during(|| {
+        for _ in 0..STEPS {
+            if lp.step().is_some() {
+                ok += 1;
+            } else {
+                lp.reset();
+            }
+        }
+        black_box(&lp.state);
+    });
+    assert_eq!(ok, STEPS, "a closed loop diverged");
+    n
+}
+
+#[test]
+fn every_closed_loop_experiment_allocates_nothing() {
+    use GravityCompensation::{Configuration, Constant};
+    let counts = [
+        (
+            "deluca_siciliano_pd f64",
+            closed_loop_allocates(ex::deluca_siciliano::<f64>(Constant)),
+        ),
+        (
+            "deluca_siciliano_pd f32",
+            closed_loop_allocates(ex::deluca_siciliano::<f32>(Constant)),
+        ),
+        (
+            "deluca_siciliano_eq30 f64",
+            closed_loop_allocates(ex::deluca_siciliano::<f64>(Configuration)),
+        ),
+        (
+            "deluca_siciliano_eq30 f32",
+            closed_loop_allocates(ex::deluca_siciliano::<f32>(Configuration)),
+        ),
+        (
+            "cheong_chung_youm f64",
+            closed_loop_allocates(ex::cheong_chung_youm::<f64>()),
+        ),
+        (
+            "cheong_chung_youm f32",
+            closed_loop_allocates(ex::cheong_chung_youm::<f32>()),
+        ),
+        (
+            "dlu_linear f64",
+            closed_loop_allocates(ex::dlu_linear::<f64>()),
+        ),
+        (
+            "dlu_linear f32",
+            closed_loop_allocates(ex::dlu_linear::<f32>()),
+        ),
+        (
+            "dlu_direct f64",
+            closed_loop_allocates(ex::dlu_direct::<f64>()),
+        ),
+        (
+            "dlu_direct f32",
+            closed_loop_allocates(ex::dlu_direct::<f32>()),
+        ),
+        (
+            "dlu_indirect f64",
+            closed_loop_allocates(ex::dlu_indirect::<f64>()),
+        ),
+        (
+            "dlu_indirect f32",
+            closed_loop_allocates(ex::dlu_indirect::<f32>()),
+        ),
+        (
+            "dlu_mixed f64",
+            closed_loop_allocates(ex::dlu_mixed::<f64>()),
+        ),
+        (
+            "dlu_mixed f32",
+            closed_loop_allocates(ex::dlu_mixed::<f32>()),
+        ),
+        (
+            "feliu_nested f64",
+            closed_loop_allocates(ex::feliu_nested::<f64>()),
+        ),
+        (
+            "feliu_nested f32",
+            closed_loop_allocates(ex::feliu_nested::<f32>()),
+        ),
+        (
+            "feliu_joint_pd f64",
+            closed_loop_allocates(ex::feliu_joint_pd::<f64>()),
+        ),
+        (
+            "feliu_joint_pd f32",
+            closed_loop_allocates(ex::feliu_joint_pd::<f32>()),
+        ),
+    ];
+    for (name, n) in counts {
+        assert_eq!(
+            n, 0,
+            "{name}: {n} allocations over {STEPS} closed-loop steps"
+        );
+    }
+    // Every experiment by name is in the list above.
+    assert_eq!(counts.len(), 2 * ex::NAMES.len());
 }
