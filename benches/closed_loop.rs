@@ -170,9 +170,8 @@ fn inversion<T: RealField + Copy>(c: &mut Criterion, name: &str) {
     };
     let sensors = lp.sensors();
     let t = lp.time_s();
-    let mut state = law.initial_state();
     c.bench_function(&format!("law_update/{name}"), |b| {
-        b.iter(|| law.update(black_box(&mut state), black_box(t), black_box(&sensors)))
+        b.iter(|| law.update(black_box(&mut ()), black_box(t), black_box(&sensors)))
     });
 }
 

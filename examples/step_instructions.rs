@@ -3,7 +3,7 @@
 //! ```sh
 //! cargo build --release --example step_instructions
 //! valgrind --tool=callgrind --callgrind-out-file=cg.%p --toggle-collect='*measured_steps*' \
-//!     --dump-after='*measured_steps*' target/release/examples/step_instructions <experiment> 100 10
+//!     --dump-after='step_instructions::measured_steps' target/release/examples/step_instructions <experiment> 100 10
 //! ```
 //!
 //! For each of `states` (default 100) reproducible random states

@@ -16,7 +16,7 @@ steps=10
 for exp in "$@"; do
   dir=$(mktemp -d)
   valgrind --tool=callgrind --callgrind-out-file="$dir/cg.out" \
-    --toggle-collect='*measured_steps*' --dump-after='*measured_steps*' \
+    --toggle-collect='*measured_steps*' --dump-after='step_instructions::measured_steps' \
     "$bin" "$exp" "$states" "$steps" 2>"$dir/log" >/dev/null
   python3 - "$dir" "$exp" "$steps" <<'PY'
 import glob, json, sys

@@ -492,8 +492,8 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
             }
             for j in 0..M {
                 z[base + j] += g.g1[j];
-                s0[base + j] = g.g0[j];
             }
+            s0[base..base + M].copy_from_slice(&g.g0);
             for pc in 0..active {
                 let cc = col(pc);
                 for pr in 0..=pc {
