@@ -14,6 +14,7 @@ pub use flex_ctrl as ctrl;
 pub use flex_dyn as dyn_core;
 
 pub mod closed_loop;
+pub mod experiments;
 pub mod metrics;
 pub mod result;
 pub mod runner;
