@@ -1,0 +1,140 @@
+"""``python -m flexarm``: run a scenario, list the shipped ones, or validate against the papers."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+from typing import List, Optional, Sequence
+
+from ._core import load_scenario, simulate
+from ._errors import FlexarmError
+
+
+def find_scenarios_dir(given: Optional[str] = None) -> Path:
+    """The ``scenarios/`` folder: ``given``, else ``$FLEXARM_SCENARIOS``, else the first
+    ``scenarios/`` found from the current directory upwards."""
+    if given:
+        return Path(given)
+    env = os.environ.get("FLEXARM_SCENARIOS")
+    if env:
+        return Path(env)
+    here = Path.cwd().resolve()
+    for folder in (here, *here.parents):
+        candidate = folder / "scenarios"
+        if candidate.is_dir():
+            return candidate
+    raise FileNotFoundError(
+        "no scenarios/ folder here or above; pass --dir or set FLEXARM_SCENARIOS"
+    )
+
+
+def scenario_files(folder: Path) -> List[Path]:
+    """Every ``.toml`` scenario in ``folder``, sorted by name."""
+    return sorted(p for p in folder.glob("*.toml") if p.is_file())
+
+
+def describe(path: Path) -> str:
+    """First comment line of a scenario file (its one-line description), or its title field."""
+    for line in path.read_text(encoding="utf-8").splitlines():
+        stripped = line.strip()
+        if stripped.startswith("#"):
+            text = stripped.lstrip("#").strip()
+            if text:
+                return text
+        elif stripped:
+            break
+    try:
+        data = load_scenario(path)
+    except FlexarmError:
+        return ""
+    for key in ("title", "description", "name"):
+        if isinstance(data.get(key), str):
+            return str(data[key])
+    return ""
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    result = simulate(Path(args.scenario))
+    summary = result.summary()
+    print(json.dumps(summary, indent=2))
+    if args.json:
+        Path(args.json).write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    if args.out:
+        result.save(args.out)
+    if args.plot:
+        from .plotting import plot
+
+        plot(result, args.plot)
+        print(f"plot written to {args.plot}", file=sys.stderr)
+    return 0
+
+
+def _cmd_list(args: argparse.Namespace) -> int:
+    folder = find_scenarios_dir(args.dir)
+    files = scenario_files(folder)
+    width = max((len(p.stem) for p in files), default=0)
+    for p in files:
+        print(f"{p.stem:<{width}}  {describe(p)}")
+    return 0
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from .validation import run_validation, write_report
+
+    folder = find_scenarios_dir(args.dir)
+    rows, results = run_validation(folder, workers=args.workers)
+    report = Path(args.report) if args.report else None
+    write_report(rows, results, report, Path(args.json) if args.json else None,
+                 plots=not args.no_plots)
+    failed = [r for r in rows if not r["pass"]]
+    for r in rows:
+        mark = "PASS" if r["pass"] else "FAIL"
+        print(f"{mark}  {r['experiment']:<34} {r['quantity']:<44} ours={r['ours']}")
+    print(f"{len(rows) - len(failed)} passed, {len(failed)} failed")
+    return 1 if failed else 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m flexarm", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    run = sub.add_parser("run", help="simulate one scenario file")
+    run.add_argument("scenario", help="path to a .toml or .json scenario")
+    run.add_argument("--plot", metavar="PNG", help="write the figure here")
+    run.add_argument("--json", metavar="FILE", help="write metrics and divergence here")
+    run.add_argument("--out", metavar="FILE", help="write the arrays (.npz or .csv)")
+    run.set_defaults(func=_cmd_run)
+
+    lst = sub.add_parser("list", help="list the shipped scenarios")
+    lst.add_argument("--dir", help="scenario folder (default: ./scenarios or above)")
+    lst.set_defaults(func=_cmd_list)
+
+    val = sub.add_parser("validate", help="run every paper experiment against the paper")
+    val.add_argument("--dir", help="scenario folder (default: ./scenarios or above)")
+    val.add_argument("--report", metavar="MD", help="write a Markdown table (and plots)")
+    val.add_argument("--json", metavar="FILE", help="write the rows as a JSON list")
+    val.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
+    val.add_argument("--no-plots", action="store_true", help="skip the per-experiment plots")
+    val.set_defaults(func=_cmd_validate)
+    return parser
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Entry point of ``python -m flexarm`` and the ``flexarm`` console script."""
+    args = build_parser().parse_args(argv)
+    try:
+        code: int = args.func(args)
+    except FlexarmError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except FileNotFoundError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,101 @@
+"""Figures in the style of the papers: joint angles, deflections, torques, tip error, tip path."""
+
+from __future__ import annotations
+
+import os
+from typing import Optional, Union
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ._core import Result
+
+
+def _is_deflection(name: str) -> bool:
+    # Modal amplitudes (delta11, delta21, ...) and elastic-joint deflections are plotted apart
+    # from the joint angles: they are orders of magnitude smaller.
+    lowered = name.lower()
+    return lowered.startswith(("delta", "defl", "e_", "z")) or "delta" in lowered
+
+
+def plot(
+    result: Result,
+    path: Union[str, "os.PathLike[str]", None] = None,
+    title: Optional[str] = None,
+) -> Figure:
+    """Draw ``result`` as five panels and return the matplotlib ``Figure``; with ``path``,
+    also save it (PNG, PDF, SVG by suffix).
+
+    Panels: joint angles (deg), deflections (coordinates named ``delta*``), actuator torques,
+    tracking error of the controlled output, and the output path against its reference
+    (x–y when the output is a 2-D tip position, against time otherwise).
+    Uses ``matplotlib.figure.Figure`` directly, so no GUI backend is needed.
+    """
+    names = result.coordinate_names or [f"q{i}" for i in range(result.q.shape[1])]
+    t = result.t
+    fig = Figure(figsize=(11, 8.5), layout="constrained")
+    axes = fig.subplots(3, 2)
+    joints = [j for j, n in enumerate(names) if not _is_deflection(n)]
+    deflections = [j for j, n in enumerate(names) if _is_deflection(n)]
+
+    ax = axes[0, 0]
+    for j in joints:
+        ax.plot(t, np.degrees(result.q[:, j]), label=names[j])
+    ax.set(title="joint angles", xlabel="t (s)", ylabel="deg")
+    _legend(ax)
+
+    ax = axes[0, 1]
+    for j in deflections:
+        ax.plot(t, result.q[:, j], label=names[j])
+    ax.set(title="deflections", xlabel="t (s)", ylabel="modal amplitude / rad")
+    if not deflections:
+        ax.text(0.5, 0.5, "rigid coordinates only", ha="center", va="center",
+                transform=ax.transAxes)
+    _legend(ax)
+
+    ax = axes[1, 0]
+    for j in range(result.u.shape[1]):
+        ax.plot(t, result.u[:, j], label=f"u{j + 1}")
+    ax.set(title="torques", xlabel="t (s)", ylabel="N m")
+    _legend(ax)
+
+    ax = axes[1, 1]
+    for j in range(result.error.shape[1]):
+        ax.plot(t, result.error[:, j], label=f"e{j + 1}")
+    ax.set(title="tracking error (reference − output)", xlabel="t (s)")
+    _legend(ax)
+
+    ax = axes[2, 0]
+    if result.tip.shape[1] == 2:
+        ax.plot(result.tip[:, 0], result.tip[:, 1], label="tip")
+        ax.plot(result.reference[:, 0], result.reference[:, 1], "--", label="reference")
+        ax.set(title="tip path", xlabel="x (m)", ylabel="y (m)")
+        ax.set_aspect("equal", adjustable="datalim")
+    else:
+        for j in range(result.tip.shape[1]):
+            ax.plot(t, result.tip[:, j], label=f"y{j + 1}")
+            ax.plot(t, result.reference[:, j], "--", label=f"y{j + 1} ref")
+        ax.set(title="output and reference", xlabel="t (s)")
+    _legend(ax)
+
+    ax = axes[2, 1]
+    ax.plot(t, result.energy)
+    ax.set(title="mechanical energy", xlabel="t (s)", ylabel="J")
+    if result.diverged and result.diverged_at is not None:
+        for a in axes.flat:
+            if a is not axes[2, 0] or result.tip.shape[1] != 2:
+                a.axvline(result.diverged_at, color="red", linestyle=":", linewidth=1)
+
+    heading = title or result.name or "flexarm simulation"
+    if result.diverged:
+        heading += f" — diverged at {result.diverged_at:.4g} s"
+    fig.suptitle(heading)
+    if path is not None:
+        fig.savefig(os.fspath(path), dpi=110)
+    return fig
+
+
+def _legend(ax: "object") -> None:
+    handles, _ = ax.get_legend_handles_labels()  # type: ignore[attr-defined]
+    if handles:
+        ax.legend(fontsize="small", loc="best")  # type: ignore[attr-defined]
