@@ -7,3 +7,16 @@ cd "$(dirname "$0")/.."
 
 echo "== Rust tests"
 cargo test --workspace --release
+
+# The Python suite: a fresh virtualenv (.venv, ignored by git), the package built by maturin in
+# release mode into the same target/ as above (so the Rust crates are not compiled twice), then
+# pytest (python/tests, warnings are errors) and mypy's stubtest on the typed stubs.
+echo "== Python: venv, pip install .[test], pytest, stubtest"
+PYTHON=${PYTHON:-python3}
+if [ ! -x .venv/bin/python ]; then
+  "$PYTHON" -m venv .venv
+fi
+.venv/bin/python -m pip install --quiet --upgrade pip
+.venv/bin/python -m pip install --quiet ".[test]"
+FLEXARM_CLI="$PWD/target/release/flexarm" .venv/bin/python -m pytest python/tests -q
+.venv/bin/python -m mypy.stubtest flexarm

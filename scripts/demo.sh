@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Set up and run the main job: install the Python package (Rust extension built by maturin) into
+# a virtualenv, then simulate a shipped De Luca–Siciliano scenario to a plot and a metrics file.
+#   bash scripts/demo.sh            -> demo.png, demo.json
+#   SCENARIO=scenarios/other.toml bash scripts/demo.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+if ! command -v cargo >/dev/null 2>&1; then
+  echo "cargo not found: install a Rust toolchain first (https://rustup.rs)" >&2
+  exit 1
+fi
+PYTHON=${PYTHON:-python3}
+if [ ! -x .venv/bin/python ]; then
+  "$PYTHON" -m venv .venv
+fi
+.venv/bin/python -m pip install --quiet --upgrade pip
+echo "== pip install . (builds the Rust extension in release mode; first time takes a few minutes)"
+.venv/bin/python -m pip install --quiet .
+
+SCENARIO=${SCENARIO:-$(ls scenarios/deluca_siciliano*.toml | head -n 1)}
+echo "== python -m flexarm run $SCENARIO --plot demo.png --json demo.json"
+.venv/bin/python -m flexarm run "$SCENARIO" --plot demo.png --json demo.json
+echo "== wrote demo.png and demo.json"
