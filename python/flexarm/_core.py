@@ -105,12 +105,10 @@ class Result:
         out = Path(path)
         suffix = out.suffix.lower()
         if suffix == ".npz":
-            np.savez(
-                out,
-                **self.arrays(),
-                coordinate_names=np.array(self.coordinate_names, dtype=str),
-                summary=np.array(json.dumps(self.summary())),
-            )
+            payload: Dict[str, Any] = dict(self.arrays())
+            payload["coordinate_names"] = np.array(self.coordinate_names, dtype=str)
+            payload["summary"] = np.array(json.dumps(self.summary()))
+            np.savez(out, **payload)
         elif suffix == ".csv":
             header, columns = self._csv_columns()
             table = np.column_stack(columns) if columns else np.empty((0, 0))
@@ -252,7 +250,9 @@ def simulate_many(
         raise ValueError(f"workers must be >= 1, got {workers}")
     own = executor is None
     pool: cf.Executor = (
-        cf.ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) if own else executor
+        executor
+        if executor is not None
+        else cf.ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1)
     )
     try:
         futures = {pool.submit(simulate, s): i for i, s in enumerate(items)}
@@ -282,7 +282,7 @@ def _progress(
         for f in done:
             yield index[f], f
         return
-    from tqdm import tqdm
+    from tqdm import tqdm  # type: ignore[import-untyped, unused-ignore]
 
     delay = 0.0 if progress else PROGRESS_AFTER_S
     with tqdm(total=total, delay=delay, unit="run", desc="flexarm",

@@ -2,6 +2,8 @@
 
 from typing import Any, Dict
 
+__all__ = ["simulate_json", "simulate_toml", "__version__"]
+
 __version__: str
 
 def simulate_json(text: str) -> Dict[str, Any]:
