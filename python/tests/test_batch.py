@@ -90,8 +90,7 @@ def test_dask_local_cluster_executor(base_scenario: Dict[str, Any]) -> None:
     with distributed.LocalCluster(
         n_workers=1,
         threads_per_worker=2,
-        processes=False,
-        host="127.0.0.1",
+        processes=False,  # in-process transport: no sockets, bounded to this test
         dashboard_address=None,
     ) as cluster, distributed.Client(cluster) as client:
         results = flexarm.simulate_many(scenarios, executor=client.get_executor(),
