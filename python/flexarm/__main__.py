@@ -37,22 +37,19 @@ def scenario_files(folder: Path) -> List[Path]:
 
 
 def describe(path: Path) -> str:
-    """First comment line of a scenario file (its one-line description), or its title field."""
-    for line in path.read_text(encoding="utf-8").splitlines():
-        stripped = line.strip()
-        if stripped.startswith("#"):
-            text = stripped.lstrip("#").strip()
-            if text:
-                return text
-        elif stripped:
-            break
+    """A scenario's ``description`` field, else the first line of its header comment."""
     try:
         data = load_scenario(path)
     except FlexarmError:
-        return ""
-    for key in ("title", "description", "name"):
-        if isinstance(data.get(key), str):
-            return str(data[key])
+        data = {}
+    if isinstance(data.get("description"), str):
+        return str(data["description"])
+    for line in path.read_text(encoding="utf-8").splitlines():
+        stripped = line.strip()
+        if stripped.startswith("#") and stripped.lstrip("#").strip():
+            return stripped.lstrip("#").strip()
+        if stripped and not stripped.startswith("#"):
+            break
     return ""
 
 
