@@ -40,6 +40,8 @@ class Check:
     measure: Callable[[Result], float]
     passes: Callable[[float], bool]
     unit: str = ""
+    #: When set, 'ours' is measure(this run) / measure(that experiment's run).
+    relative_to: Optional[str] = None
 
 
 def _window(r: Result, t0: float, t1: float = math.inf) -> np.ndarray:
@@ -123,10 +125,20 @@ def checks_for(scenario: Dict[str, Any], name: str) -> Tuple[str, List[Check]]:
         q0 = initial.get("q") or []
         if kind == "mixed_regulator" and any(abs(x) > 0.05 for x in q0):
             return source, [Check(
-                "mixed (eq. 40), initial error: max |y−y_d| after 0.3 s",
+                "mixed (eq. 40), initial error: max |y−y_d| on [0.3, 1] s",
                 "\"rapid and well damped\" (Fig. 14)", "< 0.1°",
-                lambda r: max_abs_error(r, 0.3, deg=True), lambda v: v < 0.1, "deg")]
+                lambda r: max_abs_error(r, 0.3, 1.0, deg=True), lambda v: v < 0.1, "deg")]
         label = kind.replace("_regulator", "")
+        if scenario.get("reference", {}).get("kind") == "cubic":
+            return source, [
+                Check(f"{label}, cubic reference: max |y−y_d| on [0, 1] s relative to quintic",
+                      "≈ 6× (Fig. 9)", "≥ 3×",
+                      lambda r: max_abs_error(r, 0.0, 1.0, deg=True), lambda v: v >= 3.0, "×",
+                      relative_to=name.replace("cubic", "quintic")),
+                Check(f"{label}, cubic reference: max |y−y_d| on [0.4, 1] s", "—",
+                      "< 5e-3° at 1 kHz", lambda r: max_abs_error(r, 0.4, 1.0, deg=True),
+                      lambda v: v < 5e-3, "deg"),
+            ]
         rows = [Check(
             f"{label}: max |y−y_d| on [0, 1] s",
             "≈ 0.15° (Fig. 7)" if kind == "indirect_regulator" else "≈ 0.15°, no relevant "
@@ -190,6 +202,9 @@ def run_validation(
                             lambda r: float(len(r.t)), lambda v: True, "samples")]
         for c in checks:
             value = c.measure(r)
+            if c.relative_to is not None:
+                other = results.get(c.relative_to)
+                value = value / c.measure(other) if other is not None else math.nan
             ok = (math.isfinite(value) and c.passes(value)) and (
                 r.diverged == expect_divergence or expect_divergence)
             if expect_divergence:
