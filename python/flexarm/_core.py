@@ -77,7 +77,12 @@ class Result:
         self.name = name
 
     def __repr__(self) -> str:
-        state = f"diverged at {self.diverged_at} s" if self.diverged else "finished"
+        if not self.diverged:
+            state = "finished"
+        elif self.diverged_at is None:
+            state = "diverged before the first sample"
+        else:
+            state = f"diverged at {self.diverged_at} s"
         label = f" {self.name!r}" if self.name else ""
         return (
             f"<flexarm.Result{label}: {len(self.t)} samples, "

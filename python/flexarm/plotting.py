@@ -88,7 +88,9 @@ def plot(
 
     heading = title or result.name or "flexarm simulation"
     if result.diverged:
-        heading += f" — diverged at {result.diverged_at:.4g} s"
+        when = "before the first sample" if result.diverged_at is None else (
+            f"at {result.diverged_at:.4g} s")
+        heading += f" — diverged {when}"
     fig.suptitle(heading)
     if path is not None:
         fig.savefig(os.fspath(path), dpi=110)

@@ -9,6 +9,7 @@ import math
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Tuple
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -199,7 +200,12 @@ def check_no_escape(scenario: Any) -> None:
         if isinstance(e, flexarm.ScenarioError):
             assert isinstance(e, ValueError)
     else:
-        assert len(r.t) >= 1
+        # A run may diverge before its first finite sample (an initial state of 1e300, say):
+        # then it has no rows and no diverged_at; otherwise it has rows up to diverged_at.
+        assert r.diverged or len(r.t) >= 1
+        if r.diverged and len(r.t):
+            assert r.diverged_at == r.t[-1]
+        assert np.isfinite(r.q).all() and np.isfinite(r.u).all()
 
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
