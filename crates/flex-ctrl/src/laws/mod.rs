@@ -10,9 +10,13 @@
 //!   tip-position loop, and the equal-bandwidth joint PD it is compared with (Feliu–Rattan–Brown,
 //!   seed 001 last pages);
 //! - [`output_regulation`]: linear, direct, indirect and mixed output regulators and the
-//!   inversion counter-example for the one-link two-segment arm (De Luca–Lanari–Ulivi, seed 002).
+//!   inversion counter-example for the one-link two-segment arm (De Luca–Lanari–Ulivi, seed 002);
+//! - [`elastic_joint_composite`]: rigid-model law, Spong's composite law and the robust
+//!   composite law (PID + manifold corrective + fast PD) for elastic-joint robots
+//!   (Taghirad–Khosravi with Spong, seed 004).
 
 pub mod cheong_chung_youm;
 pub mod deluca_siciliano;
+pub mod elastic_joint_composite;
 pub mod feliu_nested_loops;
 pub mod output_regulation;
