@@ -66,7 +66,12 @@ def plot(
     _legend(ax)
 
     ax = axes[2, 0]
-    if result.tip.shape[1] == 2:
+    # The controlled output is a Cartesian tip position only for some laws; when it is the
+    # joint angles themselves (De Luca–Siciliano) it is drawn against time.
+    cartesian = result.tip.shape[1] == 2 and not (
+        result.q.shape[1] >= 2 and np.array_equal(result.tip, result.q[:, :2])
+    )
+    if cartesian:
         ax.plot(result.tip[:, 0], result.tip[:, 1], label="tip")
         ax.plot(result.reference[:, 0], result.reference[:, 1], "--", label="reference")
         ax.set(title="tip path", xlabel="x (m)", ylabel="y (m)")
@@ -83,7 +88,7 @@ def plot(
     ax.set(title="mechanical energy", xlabel="t (s)", ylabel="J")
     if result.diverged and result.diverged_at is not None:
         for a in axes.flat:
-            if a is not axes[2, 0] or result.tip.shape[1] != 2:
+            if a is not axes[2, 0] or not cartesian:
                 a.axvline(result.diverged_at, color="red", linestyle=":", linewidth=1)
 
     heading = title or result.name or "flexarm simulation"

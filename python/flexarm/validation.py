@@ -249,10 +249,10 @@ def write_report(
     ]
     for r in rows:
         ours = f"{r['ours']} {r['unit']}".strip()
-        lines.append(
-            f"| {r['experiment']} | {r['source']} | {r['quantity']} | {r['paper']} | {ours} | "
-            f"{r['tolerance']} | {'pass' if r['pass'] else '**FAIL**'} |"
-        )
+        cells = [r["experiment"], r["source"], r["quantity"], r["paper"], ours, r["tolerance"],
+                 "pass" if r["pass"] else "**FAIL**"]
+        # |y − y_d| would end a Markdown cell.
+        lines.append("| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |")
     passed = sum(1 for r in rows if r["pass"])
     lines += ["", f"{passed} of {len(rows)} rows pass.", ""]
     if plots:
