@@ -5,7 +5,8 @@
 //! What the controlled output (`SimResult::tip`) is depends on the controller kind:
 //! joint angles θ for `deluca_siciliano`, the real tip position (m) for `cheong_chung_youm`,
 //! y = θ + δ/2 (rad) for the seed 002 regulators and the inversion law, the tip angle
-//! atan2(y_tip, x_tip) (rad) for the Feliu laws. See `docs/scenarios.md`.
+//! atan2(y_tip, x_tip) (rad) for the Feliu laws, the link angles (rad) for the seed 004
+//! elastic-joint laws. See `docs/scenarios.md`.
 
 use crate::closed_loop::{run_with, LoopTiming};
 use crate::scenario::*;
@@ -14,6 +15,10 @@ use flex_ctrl::laws::cheong_chung_youm::{
     CartesianGains, CartesianPath, CartesianReference, CheongChungYoum, TipSensors,
 };
 use flex_ctrl::laws::deluca_siciliano::{DeLucaSiciliano, GravityCompensation, JointSensors};
+use flex_ctrl::laws::elastic_joint_composite::{
+    CompositeParts, ControllerModel, ElasticJointComposite, FastGains,
+    JointSensors as ElasticJointSensors, RigidLaw,
+};
 use flex_ctrl::laws::feliu_nested_loops::{
     ArmSensors as FeliuSensors, Bandwidth, FeliuNestedLoops, JointPd, NestedLoopDesign,
 };
@@ -21,9 +26,15 @@ use flex_ctrl::laws::output_regulation::{
     ArmSensors as RegSensors, DirectRegulator, IndirectRegulator, InversionLaw, LinearRegulator,
     MixedRegulator, Poles, ReferenceDeformation,
 };
-use flex_ctrl::trajectory::{Polynomial, Sample, Sinusoid, StraightLine, Trajectory};
+use flex_ctrl::trajectory::{
+    ExponentialReference, Polynomial, Sample, Sinusoid, StraightLine, Trajectory,
+};
 use flex_ctrl::{ControlLaw, TorqueLimits};
 use flex_dyn::friction::{Friction, JointFriction, WithFriction};
+use flex_dyn::models::elastic_joint::{
+    ElasticJointRobot, JointParams, PendulumLink, PlanarLinkParams, PlanarTwoLink, RigidLinks,
+    SingleLinkElasticJoint, TwoLinkElasticJoint,
+};
 use flex_dyn::models::flexible_link::{
     FlexibleArmParams, FlexibleLinkArm, LinkParams, ModalDamping,
 };
@@ -284,6 +295,24 @@ impl SensorChannels for RegSensors<f64> {
     }
 }
 
+impl<const L: usize> SensorChannels for ElasticJointSensors<f64, L> {
+    const CHANNELS: &'static [&'static str] = &[
+        "link_angle_rad",
+        "link_rate_rad_s",
+        "motor_angle_rad",
+        "motor_rate_rad_s",
+    ];
+    fn channel_mut(&mut self, i: usize) -> &mut [f64] {
+        match i {
+            0 => self.link_angle_rad.as_mut_slice(),
+            1 => self.link_rate_rad_s.as_mut_slice(),
+            2 => self.motor_angle_rad.as_mut_slice(),
+            3 => self.motor_rate_rad_s.as_mut_slice(),
+            _ => &mut [],
+        }
+    }
+}
+
 impl SensorChannels for FeliuSensors<f64> {
     const CHANNELS: &'static [&'static str] =
         &["motor_angle_rad", "motor_rate_rad_s", "tip_angle_rad"];
@@ -485,6 +514,7 @@ enum Reference<const D: usize> {
     Polynomial(Polynomial<f64, D>),
     Sinusoid(Sinusoid<f64, D>),
     Line(StraightLine<f64, D>),
+    Exponential(ExponentialReference<f64, D>),
 }
 
 impl<const D: usize> Trajectory<f64, D> for Reference<D> {
@@ -494,6 +524,7 @@ impl<const D: usize> Trajectory<f64, D> for Reference<D> {
             Self::Polynomial(p) => p.sample(t),
             Self::Sinusoid(s) => s.sample(t),
             Self::Line(l) => l.sample(t),
+            Self::Exponential(x) => x.sample(t),
         }
     }
 }
@@ -561,6 +592,27 @@ fn build_reference<const D: usize>(
             let b = vector::<D>("reference.end_point_m", &s.end_point_m)?;
             Reference::Line(StraightLine::new(s.start_time_s, s.end_time_s, a, b).map_err(p)?)
         }
+        ReferenceSpec::Exponential(s) => Reference::Exponential(
+            ExponentialReference::new(
+                s.start_time_s,
+                vector::<D>("reference.final_value", &s.final_value)?,
+                vector::<D>("reference.weight_1", &s.weight_1)?,
+                s.time_constant_1_s,
+                vector::<D>("reference.weight_2", &s.weight_2)?,
+                s.time_constant_2_s,
+            )
+            .map_err(p)?,
+        ),
+        ReferenceSpec::ExponentialRestToRest(s) => Reference::Exponential(
+            ExponentialReference::rest_to_rest(
+                s.start_time_s,
+                vector::<D>("reference.start_position", &s.start_position)?,
+                vector::<D>("reference.end_position", &s.end_position)?,
+                s.time_constant_1_s,
+                s.time_constant_2_s,
+            )
+            .map_err(p)?,
+        ),
     })
 }
 
@@ -678,7 +730,52 @@ fn build_and_run(s: &Scenario) -> Result<SimResult, FlexarmError> {
             };
             Ok(regulator(s, &setup, &plant, &model)?)
         }
+        PlantSpec::SingleLinkElasticJoint(p) => {
+            let plant = single_link_elastic_joint(p, "plant")?;
+            let model = match &s.controller.model {
+                None => plant,
+                Some(PlantSpec::SingleLinkElasticJoint(m)) => {
+                    single_link_elastic_joint(m, "controller.model")?
+                }
+                Some(other) => return Err(model_of_another_kind(s, other).into()),
+            };
+            Ok(elastic_joint(
+                s,
+                &setup,
+                &plant,
+                &model,
+                &["link1", "motor1"],
+            )?)
+        }
+        PlantSpec::TwoLinkElasticJoint(p) => {
+            let plant = two_link_elastic_joint(p, "plant")?;
+            let model = match &s.controller.model {
+                None => plant,
+                Some(PlantSpec::TwoLinkElasticJoint(m)) => {
+                    two_link_elastic_joint(m, "controller.model")?
+                }
+                Some(other) => return Err(model_of_another_kind(s, other).into()),
+            };
+            Ok(elastic_joint(
+                s,
+                &setup,
+                &plant,
+                &model,
+                &["link1", "link2", "motor1", "motor2"],
+            )?)
+        }
     }
+}
+
+fn model_of_another_kind(s: &Scenario, model: &PlantSpec) -> ScenarioError {
+    err(
+        "controller.model.kind",
+        format!(
+            "must be the plant's kind `{}`, got `{}`",
+            s.plant.kind(),
+            model.kind()
+        ),
+    )
 }
 
 // ---------------------------------------------------------------------- flexible arm
@@ -1210,4 +1307,268 @@ fn regulator(
         }
         _ => Err(wrong_plant(s)),
     }
+}
+
+// ------------------------------------------------------------------ elastic-joint arms
+
+/// Preset names of `single_link_elastic_joint`.
+pub const SINGLE_LINK_ELASTIC_JOINT_PRESETS: &[&str] = &["nominal", "worst_case"];
+/// Preset names of `two_link_elastic_joint`.
+pub const TWO_LINK_ELASTIC_JOINT_PRESETS: &[&str] = &["paper"];
+
+fn unknown_preset(path: &str, kind: &str, preset: &str, expected: &[&str]) -> ScenarioError {
+    err(
+        format!("{path}.preset"),
+        format!(
+            "unknown preset `{preset}` of `{kind}`, expected one of {}",
+            expected.join(", ")
+        ),
+    )
+}
+
+fn missing_without_preset(path: &str, name: &str) -> ScenarioError {
+    err(
+        format!("{path}.{name}"),
+        "missing field (required when no preset is given)",
+    )
+}
+
+/// `single_link_elastic_joint`: preset (`nominal`, `worst_case` = Table 1's zone tops) with
+/// field overrides. The link's errors name the flat field (`plant.mass_kg`), the joint's too
+/// (`plant.stiffness_nm_per_rad`).
+fn single_link_elastic_joint(
+    spec: &SingleLinkElasticJointSpec,
+    path: &str,
+) -> Result<SingleLinkElasticJoint<f64>, ScenarioError> {
+    let base = match spec.preset.as_deref() {
+        Some("nominal") => Some(SingleLinkElasticJoint::<f64>::nominal()),
+        Some("worst_case") => Some(SingleLinkElasticJoint::<f64>::worst_case()),
+        Some(other) => {
+            return Err(unknown_preset(
+                path,
+                "single_link_elastic_joint",
+                other,
+                SINGLE_LINK_ELASTIC_JOINT_PRESETS,
+            ))
+        }
+        None => None,
+    };
+    let link = base.map(|b| *b.links());
+    let joint = base.map(|b| b.joints()[0]);
+    let pick = |name: &str, given: Option<f64>, preset: Option<f64>| {
+        given
+            .or(preset)
+            .ok_or_else(|| missing_without_preset(path, name))
+    };
+    let links = PendulumLink::new(
+        pick("mass_kg", spec.mass_kg, link.map(|l| l.mass_kg()))?,
+        pick(
+            "com_distance_m",
+            spec.com_distance_m,
+            link.map(|l| l.com_distance_m()),
+        )?,
+        pick(
+            "inertia_kg_m2",
+            spec.inertia_kg_m2,
+            link.map(|l| l.inertia_kg_m2()),
+        )?,
+        pick(
+            "gravity_m_s2",
+            spec.gravity_m_s2,
+            link.map(|l| l.gravity_m_s2()),
+        )?,
+    )
+    .map_err(|e| param(path, e))?;
+    let joints = [JointParams {
+        stiffness_nm_per_rad: pick(
+            "stiffness_nm_per_rad",
+            spec.stiffness_nm_per_rad,
+            joint.map(|j| j.stiffness_nm_per_rad),
+        )?,
+        motor_inertia_kg_m2: pick(
+            "motor_inertia_kg_m2",
+            spec.motor_inertia_kg_m2,
+            joint.map(|j| j.motor_inertia_kg_m2),
+        )?,
+        motor_damping_nms_per_rad: spec
+            .motor_damping_nms_per_rad
+            .or(joint.map(|j| j.motor_damping_nms_per_rad))
+            .unwrap_or(0.0),
+        link_damping_nms_per_rad: spec
+            .link_damping_nms_per_rad
+            .or(joint.map(|j| j.link_damping_nms_per_rad))
+            .unwrap_or(0.0),
+    }];
+    ElasticJointRobot::new(links, joints).map_err(|e| {
+        param(
+            path,
+            ParamError {
+                group: "",
+                index: None,
+                ..e
+            },
+        )
+    })
+}
+
+/// `two_link_elastic_joint`: preset `paper` with whole-array overrides of `links` and
+/// `joints` and of `gravity_m_s2`. Errors name the element (`plant.links[1].mass_kg`,
+/// `plant.joints[0].stiffness_nm_per_rad`).
+fn two_link_elastic_joint(
+    spec: &TwoLinkElasticJointSpec,
+    path: &str,
+) -> Result<TwoLinkElasticJoint<f64>, ScenarioError> {
+    let base = match spec.preset.as_deref() {
+        Some("paper") => Some(TwoLinkElasticJoint::<f64>::paper()),
+        Some(other) => {
+            return Err(unknown_preset(
+                path,
+                "two_link_elastic_joint",
+                other,
+                TWO_LINK_ELASTIC_JOINT_PRESETS,
+            ))
+        }
+        None => None,
+    };
+    let two = |name: &str, n: usize| {
+        err(
+            format!("{path}.{name}"),
+            format!("expected 2 entries, one per joint from the base outwards, got {n}"),
+        )
+    };
+    let links: [PlanarLinkParams<f64>; 2] = match (&spec.links, base) {
+        (Some(v), _) => match v.as_slice() {
+            [a, b] => [a, b].map(|l| PlanarLinkParams {
+                mass_kg: l.mass_kg,
+                length_m: l.length_m,
+                com_distance_m: l.com_distance_m,
+                inertia_kg_m2: l.inertia_kg_m2,
+            }),
+            _ => return Err(two("links", v.len())),
+        },
+        (None, Some(b)) => *b.links().link_params(),
+        (None, None) => return Err(missing_without_preset(path, "links")),
+    };
+    let joints: [JointParams<f64>; 2] = match (&spec.joints, base) {
+        (Some(v), _) => match v.as_slice() {
+            [a, b] => [a, b].map(|j| JointParams {
+                stiffness_nm_per_rad: j.stiffness_nm_per_rad,
+                motor_inertia_kg_m2: j.motor_inertia_kg_m2,
+                motor_damping_nms_per_rad: j.motor_damping_nms_per_rad,
+                link_damping_nms_per_rad: j.link_damping_nms_per_rad,
+            }),
+            _ => return Err(two("joints", v.len())),
+        },
+        (None, Some(b)) => *b.joints(),
+        (None, None) => return Err(missing_without_preset(path, "joints")),
+    };
+    let gravity = spec
+        .gravity_m_s2
+        .or(base.map(|b| b.links().gravity_m_s2()))
+        .ok_or_else(|| missing_without_preset(path, "gravity_m_s2"))?;
+    let rigid = PlanarTwoLink::new(links, gravity).map_err(|e| param(path, e))?;
+    ElasticJointRobot::new(rigid, joints).map_err(|e| param(path, e))
+}
+
+/// The seed 004 laws on an elastic-joint arm of `L` links (`N = 2L` coordinates): one
+/// [`ElasticJointComposite`] whose parts the controller kind picks. The law carries
+/// `model`'s parameters (the plant's unless `controller.model` is given); output = the link
+/// angles, error = reference − link angles.
+fn elastic_joint<R, const L: usize, const N: usize>(
+    s: &Scenario,
+    setup: &Setup,
+    plant: &ElasticJointRobot<f64, R, L, N>,
+    model: &ElasticJointRobot<f64, R, L, N>,
+    names: &[&str],
+) -> Result<SimResult, ScenarioError>
+where
+    R: RigidLinks<f64, L> + Clone,
+{
+    let model = ControllerModel::from_robot(model);
+    let x0 = start::<N>(s)?;
+    let link_angles = |st: &State<f64, N>| SVector::<f64, L>::from_fn(|i, _| st.q[i]);
+    let reference = build_reference::<L>(required_reference(s)?, link_angles(&x0))?;
+    let gains = |name: &str, v: &[f64]| vector::<L>(&format!("controller.{name}"), v);
+    let fast = |kp: &[f64], kv: &[f64], reading: FastGainReadingSpec| {
+        let kp = gains("fast_kp", kp)?;
+        let kv = gains("fast_kv", kv)?;
+        // Checked before the stretched-time division so that errors quote the given value.
+        flex_dyn::validate::non_negative_axes("fast_kp", &kp)
+            .and_then(|()| flex_dyn::validate::non_negative_axes("fast_kv", &kv))
+            .map_err(|e| param("controller", e))?;
+        let kv = match reading {
+            FastGainReadingSpec::RealTime => kv,
+            FastGainReadingSpec::StretchedTime => {
+                kv.component_div(&model.stiffness_nm_per_rad().map(f64::sqrt))
+            }
+        };
+        Ok::<_, ScenarioError>(CompositeParts::composite(FastGains { kp, kv }))
+    };
+    let (rigid, parts) = match &s.controller.law {
+        ControllerSpec::ElasticJointRigid(c) => {
+            let (kp, kv) = (gains("kp", &c.kp)?, gains("kv", &c.kv)?);
+            let rigid =
+                match (c.slow_law, &c.ki) {
+                    (SlowLawSpec::ComputedTorque, None) => RigidLaw::ComputedTorque { kp, kv },
+                    (SlowLawSpec::Pid, Some(ki)) => RigidLaw::Pid {
+                        kp,
+                        kv,
+                        ki: gains("ki", ki)?,
+                    },
+                    (SlowLawSpec::ComputedTorque, Some(_)) => return Err(err(
+                        "controller.ki",
+                        "not a gain of `slow_law = \"computed_torque\"` (only `pid` integrates)",
+                    )),
+                    (SlowLawSpec::Pid, None) => {
+                        return Err(err(
+                            "controller.ki",
+                            "missing field (required with `slow_law = \"pid\"`)",
+                        ))
+                    }
+                };
+            (rigid, CompositeParts::rigid_only())
+        }
+        ControllerSpec::SpongComposite(c) => (
+            RigidLaw::ComputedTorque {
+                kp: gains("kp", &c.kp)?,
+                kv: gains("kv", &c.kv)?,
+            },
+            fast(&c.fast_kp, &c.fast_kv, c.fast_gain_reading)?,
+        ),
+        ControllerSpec::RobustComposite(c) => (
+            RigidLaw::Pid {
+                kp: gains("kp", &c.kp)?,
+                kv: gains("kv", &c.kv)?,
+                ki: gains("ki", &c.ki)?,
+            },
+            fast(&c.fast_kp, &c.fast_kv, c.fast_gain_reading)?,
+        ),
+        _ => return Err(wrong_plant(s)),
+    };
+    let law = ElasticJointComposite::new(
+        model,
+        rigid,
+        parts,
+        reference,
+        limits::<L>(s)?,
+        setup.period_s,
+    )
+    .map_err(|e| match e.field {
+        "period_s" => err(
+            "control_rate_hz",
+            format!("{}, got period {} s", e.requirement, e.value),
+        ),
+        _ => param("controller", e),
+    })?;
+    execute::<_, _, N, L, L>(
+        plant,
+        &law,
+        setup,
+        s.controller.law.kind(),
+        x0,
+        |st| ElasticJointSensors::<f64, L>::from_state(&st.q, &st.qd),
+        link_angles,
+        |t| reference.sample(t).position(),
+        names.iter().map(|n| n.to_string()).collect(),
+    )
 }

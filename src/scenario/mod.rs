@@ -241,7 +241,12 @@ fn unknown_kind(path: &str, kind: &str, expected: &[&str]) -> ScenarioError {
 }
 
 /// Plant kinds.
-pub const PLANT_KINDS: &[&str] = &["flexible_arm", "two_segment"];
+pub const PLANT_KINDS: &[&str] = &[
+    "flexible_arm",
+    "two_segment",
+    "single_link_elastic_joint",
+    "two_link_elastic_joint",
+];
 /// Controller kinds.
 pub const CONTROLLER_KINDS: &[&str] = &[
     "deluca_siciliano",
@@ -253,9 +258,20 @@ pub const CONTROLLER_KINDS: &[&str] = &[
     "inversion",
     "feliu_nested_loops",
     "feliu_joint_pd",
+    "elastic_joint_rigid",
+    "spong_composite",
+    "robust_composite",
 ];
 /// Reference kinds.
-pub const REFERENCE_KINDS: &[&str] = &["set_point", "quintic", "cubic", "sinusoid", "line"];
+pub const REFERENCE_KINDS: &[&str] = &[
+    "set_point",
+    "quintic",
+    "cubic",
+    "sinusoid",
+    "line",
+    "exponential",
+    "exponential_rest_to_rest",
+];
 
 fn parse_plant(
     value: Value,
@@ -267,6 +283,8 @@ fn parse_plant(
     Ok(match kind.as_str() {
         "flexible_arm" => PlantSpec::FlexibleArm(typed(v, path)?),
         "two_segment" => PlantSpec::TwoSegment(typed(v, path)?),
+        "single_link_elastic_joint" => PlantSpec::SingleLinkElasticJoint(typed(v, path)?),
+        "two_link_elastic_joint" => PlantSpec::TwoLinkElasticJoint(typed(v, path)?),
         other => return Err(unknown_kind(path, other, PLANT_KINDS)),
     })
 }
@@ -300,6 +318,9 @@ fn parse_controller(value: Value, plant_kind: &str) -> Result<ControllerSection,
         "inversion" => ControllerSpec::Inversion(typed(v, path)?),
         "feliu_nested_loops" => ControllerSpec::FeliuNestedLoops(typed(v, path)?),
         "feliu_joint_pd" => ControllerSpec::FeliuJointPd(typed(v, path)?),
+        "elastic_joint_rigid" => ControllerSpec::ElasticJointRigid(typed(v, path)?),
+        "spong_composite" => ControllerSpec::SpongComposite(typed(v, path)?),
+        "robust_composite" => ControllerSpec::RobustComposite(typed(v, path)?),
         other => return Err(unknown_kind(path, other, CONTROLLER_KINDS)),
     };
     Ok(ControllerSection { law, model })
@@ -314,6 +335,8 @@ fn parse_reference(value: Value, path: &str) -> Result<ReferenceSpec, ScenarioEr
         "cubic" => ReferenceSpec::Cubic(typed(v, path)?),
         "sinusoid" => ReferenceSpec::Sinusoid(typed(v, path)?),
         "line" => ReferenceSpec::Line(typed(v, path)?),
+        "exponential" => ReferenceSpec::Exponential(typed(v, path)?),
+        "exponential_rest_to_rest" => ReferenceSpec::ExponentialRestToRest(typed(v, path)?),
         other => return Err(unknown_kind(path, other, REFERENCE_KINDS)),
     })
 }

@@ -142,6 +142,10 @@ pub enum PlantSpec {
     FlexibleArm(FlexibleArmSpec),
     /// One-link arm of two rigid segments and a torsional spring (seed 002 eq. 19).
     TwoSegment(TwoSegmentSpec),
+    /// Single-link elastic-joint arm, Spong's model (seed 004 §6.1, eq. 60, Table 1).
+    SingleLinkElasticJoint(SingleLinkElasticJointSpec),
+    /// Planar two-link elastic-joint arm (seed 004 §6.2, eq. 69–72).
+    TwoLinkElasticJoint(TwoLinkElasticJointSpec),
 }
 
 impl PlantSpec {
@@ -150,6 +154,8 @@ impl PlantSpec {
         match self {
             Self::FlexibleArm(_) => "flexible_arm",
             Self::TwoSegment(_) => "two_segment",
+            Self::SingleLinkElasticJoint(_) => "single_link_elastic_joint",
+            Self::TwoLinkElasticJoint(_) => "two_link_elastic_joint",
         }
     }
 }
@@ -256,6 +262,89 @@ pub struct TwoSegmentSpec {
     pub gravity_mps2: Option<f64>,
 }
 
+/// `single_link_elastic_joint`: a preset and/or explicit fields (explicit fields override the
+/// preset). Coordinates `(link, motor)`, rad, from the downward vertical.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SingleLinkElasticJointSpec {
+    /// `nominal` (Table 1) or `worst_case` (Table 1's variation zones at their top).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
+    /// Link mass M (kg).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass_kg: Option<f64>,
+    /// Joint-to-centre-of-mass distance L (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub com_distance_m: Option<f64>,
+    /// Link inertia I about the joint axis (kg m²).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inertia_kg_m2: Option<f64>,
+    /// Gravity g (m/s²); 0 for a vertical joint axis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity_m_s2: Option<f64>,
+    /// Joint stiffness k (N m/rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness_nm_per_rad: Option<f64>,
+    /// Reflected motor inertia J (kg m²).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motor_inertia_kg_m2: Option<f64>,
+    /// Motor viscous damping (N m s/rad), default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motor_damping_nms_per_rad: Option<f64>,
+    /// Link-side viscous friction (N m s/rad), default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub link_damping_nms_per_rad: Option<f64>,
+}
+
+/// `two_link_elastic_joint`: a preset and/or explicit fields (explicit fields override the
+/// preset). Coordinates `(link1, link2, motor1, motor2)`, absolute link angles (rad).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TwoLinkElasticJointSpec {
+    /// `paper` (seed 004 §6.2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
+    /// The two links from the base outwards.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub links: Option<Vec<PlanarLinkSpec>>,
+    /// The two joints from the base outwards.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joints: Option<Vec<ElasticJointSpec>>,
+    /// Gravity g (m/s²); 0 for a horizontal plane.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity_m_s2: Option<f64>,
+}
+
+/// One rigid planar link (fields of `flex_dyn::models::elastic_joint::PlanarLinkParams`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanarLinkSpec {
+    /// Mass m (kg).
+    pub mass_kg: f64,
+    /// Joint-to-joint length l (m).
+    pub length_m: f64,
+    /// Joint-to-centre-of-mass distance l_c (m).
+    pub com_distance_m: f64,
+    /// Inertia about the centre of mass (kg m²).
+    pub inertia_kg_m2: f64,
+}
+
+/// One elastic joint (fields of `flex_dyn::models::elastic_joint::JointParams`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ElasticJointSpec {
+    /// Stiffness k (N m/rad).
+    pub stiffness_nm_per_rad: f64,
+    /// Reflected motor inertia N² J_m (kg m²).
+    pub motor_inertia_kg_m2: f64,
+    /// Motor viscous damping (N m s/rad).
+    #[serde(default)]
+    pub motor_damping_nms_per_rad: f64,
+    /// Link-side viscous friction (N m s/rad).
+    #[serde(default)]
+    pub link_damping_nms_per_rad: f64,
+}
+
 // ------------------------------------------------------------------------------- controller
 
 /// The controller section: the law and, for robustness runs, the model it was designed on.
@@ -292,6 +381,12 @@ pub enum ControllerSpec {
     FeliuNestedLoops(FeliuSpec),
     /// The joint PD of equal bandwidth to the nested loops' design.
     FeliuJointPd(FeliuSpec),
+    /// The rigid-model law u₀ alone on an elastic-joint arm (seed 004 Fig. 2, 5, 9).
+    ElasticJointRigid(ElasticJointRigidSpec),
+    /// Spong's composite law: computed-torque u₀ + ε u₁ + u_f (seed 004 eq. 63–68).
+    SpongComposite(SpongCompositeSpec),
+    /// The robust composite law: PID u₀ + ε u₁ + u_f (seed 004 eq. 25, 37, 41–43).
+    RobustComposite(RobustCompositeSpec),
 }
 
 impl ControllerSpec {
@@ -307,6 +402,9 @@ impl ControllerSpec {
             Self::Inversion(_) => "inversion",
             Self::FeliuNestedLoops(_) => "feliu_nested_loops",
             Self::FeliuJointPd(_) => "feliu_joint_pd",
+            Self::ElasticJointRigid(_) => "elastic_joint_rigid",
+            Self::SpongComposite(_) => "spong_composite",
+            Self::RobustComposite(_) => "robust_composite",
         }
     }
 }
@@ -406,6 +504,76 @@ pub struct FeliuSpec {
     pub setpoint_filter_rad_s: f64,
 }
 
+/// The slow law u₀ of the rigid-model law alone.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SlowLawSpec {
+    /// Computed torque on the rigid model (Spong's u₀, eq. 63–64): gains `kp` (1/s²), `kv` (1/s).
+    ComputedTorque,
+    /// Model-free PID (eq. 43): gains `kp` (N m/rad), `kv` (N m s/rad), `ki` (N m/(rad s)).
+    Pid,
+}
+
+/// What the fast rate gain K_vf multiplies: dη/dt, or dη/dτ with τ = t/√ε, ε = 1/k (eq. 79).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FastGainReadingSpec {
+    /// u_f = K_pf η + K_vf dη/dt (`FastGains::real_time`).
+    RealTime,
+    /// u_f = K_pf η + K_vf dη/dτ, i.e. K_vf/√k̂ on dη/dt (`FastGains::stretched_time`, with the
+    /// controller model's stiffness k̂).
+    StretchedTime,
+}
+
+/// `elastic_joint_rigid`: u = u₀ only, one gain per joint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ElasticJointRigidSpec {
+    /// Which u₀.
+    pub slow_law: SlowLawSpec,
+    /// Position gains (1/s² for `computed_torque`, N m/rad for `pid`).
+    pub kp: Vec<f64>,
+    /// Rate gains (1/s for `computed_torque`, N m s/rad for `pid`).
+    pub kv: Vec<f64>,
+    /// Integral gains (N m/(rad s)); `pid` only, where it is required.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ki: Option<Vec<f64>>,
+}
+
+/// `spong_composite`: computed-torque u₀ (eq. 63–64), ε u₁ (eq. 41), fast PD (eq. 67).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpongCompositeSpec {
+    /// Position gains a₁ (1/s²), one per joint.
+    pub kp: Vec<f64>,
+    /// Rate gains a₂ (1/s).
+    pub kv: Vec<f64>,
+    /// Fast gains K_pf (torque per torque), one per joint.
+    pub fast_kp: Vec<f64>,
+    /// Fast rate gains K_vf (s on dη/dt; on dη/dτ for `stretched_time`).
+    pub fast_kv: Vec<f64>,
+    /// What `fast_kv` multiplies (required: the paper does not say, the results depend on it).
+    pub fast_gain_reading: FastGainReadingSpec,
+}
+
+/// `robust_composite`: PID u₀ (eq. 43), ε u₁ (eq. 41), fast PD (eq. 26, 86).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobustCompositeSpec {
+    /// K_P (N m/rad), one per joint.
+    pub kp: Vec<f64>,
+    /// K_V (N m s/rad).
+    pub kv: Vec<f64>,
+    /// K_I (N m/(rad s)).
+    pub ki: Vec<f64>,
+    /// Fast gains K_pf.
+    pub fast_kp: Vec<f64>,
+    /// Fast rate gains K_vf.
+    pub fast_kv: Vec<f64>,
+    /// What `fast_kv` multiplies.
+    pub fast_gain_reading: FastGainReadingSpec,
+}
+
 // -------------------------------------------------------------------------------- reference
 
 /// The reference of the controlled output, by kind (units of that output).
@@ -422,6 +590,10 @@ pub enum ReferenceSpec {
     Sinusoid(SinusoidSpec),
     /// Straight line with a quintic time law (Cartesian).
     Line(LineSpec),
+    /// c₀ + c₁ e^{−(t−t₀)/τ₁} + c₂ e^{−(t−t₀)/τ₂} per axis (seed 004 eq. 88 as printed).
+    Exponential(ExponentialSpec),
+    /// The two-exponential rest-to-rest curve (the exact form behind seed 004 eq. 88).
+    ExponentialRestToRest(ExponentialRestToRestSpec),
 }
 
 /// `set_point`.
@@ -475,4 +647,41 @@ pub struct LineSpec {
     pub start_point_m: Option<Vec<f64>>,
     /// End point (m).
     pub end_point_m: Vec<f64>,
+}
+
+/// `exponential`: `final_value + weight_1 e^{−(t−t₀)/τ₁} + weight_2 e^{−(t−t₀)/τ₂}` for t ≥ t₀,
+/// at rest at its t₀ value before.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExponentialSpec {
+    /// t₀ (s), default 0.
+    #[serde(default)]
+    pub start_time_s: f64,
+    /// c₀, one per output component.
+    pub final_value: Vec<f64>,
+    /// c₁.
+    pub weight_1: Vec<f64>,
+    /// τ₁ (s), > 0.
+    pub time_constant_1_s: f64,
+    /// c₂.
+    pub weight_2: Vec<f64>,
+    /// τ₂ (s), > 0.
+    pub time_constant_2_s: f64,
+}
+
+/// `exponential_rest_to_rest`: from rest at `start_position` at t₀ towards `end_position`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExponentialRestToRestSpec {
+    /// t₀ (s), default 0.
+    #[serde(default)]
+    pub start_time_s: f64,
+    /// Value at t₀ (zero velocity there).
+    pub start_position: Vec<f64>,
+    /// Limit as t → ∞.
+    pub end_position: Vec<f64>,
+    /// τ₁ (s), > 0.
+    pub time_constant_1_s: f64,
+    /// τ₂ (s), > 0 and ≠ τ₁.
+    pub time_constant_2_s: f64,
 }
