@@ -5,6 +5,7 @@
 //!
 //! `cargo test --release --test scenarios -- --nocapture` prints every figure.
 
+use flexarm::ctrl::trajectory::{ExponentialReference, Trajectory};
 use flexarm::dyn_core::models::flexible_link::{FlexibleArmParams, TwoLinkFlexibleArm};
 use flexarm::dyn_core::nalgebra::SVector;
 use flexarm::dyn_core::Plant;
@@ -33,6 +34,19 @@ const SHIPPED: &[&str] = &[
     "deluca_lanari_ulivi_inversion",
     "feliu_nested_loops",
     "feliu_joint_pd",
+    "taghirad_khosravi_rigid_computed_torque",
+    "taghirad_khosravi_rigid_pid",
+    "taghirad_khosravi_spong_nominal",
+    "taghirad_khosravi_spong_worst_case_real_time",
+    "taghirad_khosravi_spong_worst_case_stretched_time",
+    "taghirad_khosravi_robust_worst_case_real_time",
+    "taghirad_khosravi_robust_worst_case_stretched_time",
+    "taghirad_khosravi_spong_worst_case_20_rad_s_real_time",
+    "taghirad_khosravi_spong_worst_case_20_rad_s_stretched_time",
+    "taghirad_khosravi_robust_worst_case_20_rad_s_real_time",
+    "taghirad_khosravi_robust_worst_case_20_rad_s_stretched_time",
+    "taghirad_khosravi_two_link_composite",
+    "taghirad_khosravi_two_link_rigid",
 ];
 
 fn scenario_text(name: &str) -> String {
@@ -295,6 +309,617 @@ fn feliu_nested_loop_beats_the_joint_pd_tenfold_against_friction() {
     );
     assert!(en < 0.1 * ep && en < 1e-4 && ep > 1e-3);
     assert_eq!(n.metrics.peak_torque, 2.0);
+}
+
+// ------------------------------------------- Taghirad–Khosravi (seed 004) elastic joints
+
+/// The norms of tests/taghirad_khosravi_composite.rs, on the samples that test records
+/// (t_k = k · 1 ms, t_k < 10 s: the runner adds the final sample at 10 s, left out here). The
+/// error at a sample is the Euclidean norm over the joints.
+#[derive(Debug, Clone, Copy)]
+struct Seed004Norms {
+    inf: f64,
+    two_sampled: f64,
+    two_time: f64,
+    /// max |e_k| for t_k ≥ 3 s.
+    inf_after: f64,
+    /// max |u| applied.
+    torque_inf: f64,
+}
+
+fn seed004_norms(r: &SimResult) -> Seed004Norms {
+    let mut n = Seed004Norms {
+        inf: 0.0,
+        two_sampled: 0.0,
+        two_time: 0.0,
+        inf_after: 0.0,
+        torque_inf: 0.0,
+    };
+    let mut sum = 0.0;
+    for (k, t) in
+        r.t.iter()
+            .enumerate()
+            .take_while(|(_, t)| **t < 10.0 - 1e-9)
+    {
+        let e = r.error.row(k).iter().map(|x| x * x).sum::<f64>().sqrt();
+        sum += e * e;
+        n.inf = n.inf.max(e);
+        if *t >= 3.0 - 1e-12 {
+            n.inf_after = n.inf_after.max(e);
+        }
+        n.torque_inf = r.u.row(k).iter().fold(n.torque_inf, |m, u| m.max(u.abs()));
+    }
+    n.two_sampled = sum.sqrt();
+    n.two_time = (sum * 1e-3).sqrt();
+    n
+}
+
+/// The scenario `name` with the other fast-gain reading.
+fn other_reading(name: &str) -> Value {
+    let v = value(name);
+    let flipped = match v.pointer("/controller/fast_gain_reading") {
+        Some(Value::String(r)) if r == "real_time" => "stretched_time",
+        Some(Value::String(r)) if r == "stretched_time" => "real_time",
+        other => panic!("{name}: fast_gain_reading {other:?}"),
+    };
+    with(v, "/controller/fast_gain_reading", json!(flipped))
+}
+
+/// |a − b| ≤ tol · |b|: a figure of docs/paper-notes.md (rounded there) reproduced.
+fn reproduces(what: &str, got: f64, noted: f64, tol: f64) {
+    assert!(
+        (got - noted).abs() <= tol * noted.abs(),
+        "{what}: {got} vs {noted} in docs/paper-notes.md"
+    );
+}
+
+#[test]
+fn taghirad_khosravi_rigid_law_alone_error_grows_without_bound() {
+    // Seed 004 Fig. 2 / Fig. 5: u₀ alone on the nominal plant, both u₀.
+    for name in [
+        "taghirad_khosravi_rigid_computed_torque",
+        "taghirad_khosravi_rigid_pid",
+    ] {
+        let r = run(name);
+        let mut per_second = [0.0f64; 10];
+        for (k, t) in
+            r.t.iter()
+                .enumerate()
+                .take_while(|(_, t)| **t < 10.0 - 1e-9)
+        {
+            let s = (*t as usize).min(9);
+            per_second[s] = per_second[s].max(r.error.row(k)[0].abs());
+        }
+        println!(
+            "{name}: diverged {}, max |e| per second {per_second:.2?}",
+            r.diverged
+        );
+        assert!(!r.diverged, "{name}: state went non-finite within 10 s");
+        for w in per_second.windows(2) {
+            assert!(w[1] > 100.0 * w[0], "{name}: not growing: {per_second:?}");
+        }
+        assert!(per_second[9] > 1e30, "{name}: {per_second:?}");
+        assert!(r.metrics.max_error > 1e30 && r.metrics.settling_time.is_none());
+    }
+}
+
+#[test]
+fn taghirad_khosravi_spong_composite_tracks_the_nominal_plant() {
+    // Seed 004 Fig. 3, in the file's reading (real time) and the other one.
+    let a = seed004_norms(&run("taghirad_khosravi_spong_nominal"));
+    let b =
+        seed004_norms(&simulate_value(other_reading("taghirad_khosravi_spong_nominal")).unwrap());
+    println!("Spong nominal: dη/dt {a:?}\n  dη/dτ {b:?}");
+    assert!(a.inf_after < 0.02 && b.inf_after < 0.02, "{a:?} / {b:?}");
+    reproduces("Spong nominal dη/dt, ≥3 s", a.inf_after, 0.0114, 0.01);
+    reproduces("Spong nominal dη/dτ, ≥3 s", b.inf_after, 0.0008, 0.07);
+}
+
+#[test]
+fn taghirad_khosravi_worst_case_8_rad_s_the_ranking_depends_on_the_fast_gain_reading() {
+    let n = |name: &str| {
+        let r = run(name);
+        assert!(!r.diverged, "{name}");
+        (seed004_norms(&r), r.metrics)
+    };
+    // K_vf on dη/dt: the robust law has the LARGER error, contrary to the paper.
+    let (spong, spong_m) = n("taghirad_khosravi_spong_worst_case_real_time");
+    let (robust, robust_m) = n("taghirad_khosravi_robust_worst_case_real_time");
+    println!("worst case, dη/dt: spong {spong:?}\n  robust {robust:?}");
+    assert!(robust.two_time > spong.two_time, "{robust:?} vs {spong:?}");
+    assert!(robust.inf > spong.inf, "{robust:?} vs {spong:?}");
+    assert!(
+        robust.inf_after > spong.inf_after,
+        "{robust:?} vs {spong:?}"
+    );
+    assert!(robust_m.error_2norm > spong_m.error_2norm);
+    for (what, got, noted) in [
+        ("spong ∞", spong.inf, 2.169),
+        ("spong 2t", spong.two_time, 2.021),
+        ("spong ≥3 s", spong.inf_after, 0.650),
+        ("robust ∞", robust.inf, 6.150),
+        ("robust 2t", robust.two_time, 6.352),
+        ("robust ≥3 s", robust.inf_after, 2.922),
+    ] {
+        reproduces(what, got, noted, 2e-3);
+    }
+    // K_vf on dη/dτ: the paper's ranking holds in every norm.
+    let (spong, spong_m) = n("taghirad_khosravi_spong_worst_case_stretched_time");
+    let (robust, robust_m) = n("taghirad_khosravi_robust_worst_case_stretched_time");
+    println!("worst case, dη/dτ: spong {spong:?}\n  robust {robust:?}");
+    assert!(robust.two_time < spong.two_time, "{robust:?} vs {spong:?}");
+    assert!(
+        robust.two_sampled < spong.two_sampled,
+        "{robust:?} vs {spong:?}"
+    );
+    assert!(robust.inf < spong.inf, "{robust:?} vs {spong:?}");
+    assert!(
+        robust.inf_after < spong.inf_after,
+        "{robust:?} vs {spong:?}"
+    );
+    assert!(robust_m.error_2norm < spong_m.error_2norm);
+    assert!(robust_m.max_error < spong_m.max_error);
+    for (what, got, noted) in [
+        ("spong ∞", spong.inf, 1.479),
+        ("spong 2t", spong.two_time, 1.627),
+        ("spong ≥3 s", spong.inf_after, 0.676),
+        ("robust ∞", robust.inf, 1.277),
+        ("robust 2t", robust.two_time, 1.059),
+        ("robust ≥3 s", robust.inf_after, 0.446),
+    ] {
+        reproduces(what, got, noted, 2e-3);
+    }
+}
+
+#[test]
+fn taghirad_khosravi_worst_case_20_rad_s() {
+    let n = |name: &str| {
+        let r = run(name);
+        assert!(!r.diverged, "{name}");
+        seed004_norms(&r)
+    };
+    // dη/dt: neither law tracks, the steady error exceeds the 2 rad amplitude.
+    let spong = n("taghirad_khosravi_spong_worst_case_20_rad_s_real_time");
+    let robust = n("taghirad_khosravi_robust_worst_case_20_rad_s_real_time");
+    println!("20 rad/s worst case, dη/dt: spong {spong:?}\n  robust {robust:?}");
+    assert!(robust.inf_after > 2.0 && spong.inf_after > 2.0);
+    reproduces("spong ≥3 s", spong.inf_after, 5.59, 2e-3);
+    reproduces("robust ≥3 s", robust.inf_after, 6.09, 2e-3);
+    // dη/dτ: both bounded, the robust law's steady error in (0.5, 1) rad, Spong's better.
+    let spong = n("taghirad_khosravi_spong_worst_case_20_rad_s_stretched_time");
+    let robust = n("taghirad_khosravi_robust_worst_case_20_rad_s_stretched_time");
+    println!("20 rad/s worst case, dη/dτ: spong {spong:?}\n  robust {robust:?}");
+    assert!(
+        robust.inf_after > 0.5 && robust.inf_after < 1.0,
+        "{robust:?}"
+    );
+    assert!(robust.two_time > spong.two_time, "{robust:?} vs {spong:?}");
+    assert!(
+        robust.inf_after > spong.inf_after,
+        "{robust:?} vs {spong:?}"
+    );
+    reproduces("spong ≥3 s", spong.inf_after, 0.518, 2e-3);
+    reproduces("robust ≥3 s", robust.inf_after, 0.888, 2e-3);
+}
+
+/// Samples at which some motor torque sits on the ±`limit` bound.
+fn on_the_limit(r: &SimResult, limit: f64) -> usize {
+    (0..r.t.len())
+        .filter(|k| r.u.row(*k).iter().any(|u| u.abs() == limit))
+        .count()
+}
+
+#[test]
+fn taghirad_khosravi_two_link_composite_tracks_eq88_under_saturation() {
+    let file = run("taghirad_khosravi_two_link_composite");
+    let stretched =
+        simulate_value(other_reading("taghirad_khosravi_two_link_composite")).expect("runs");
+    for (reading, r, noted) in [
+        ("dη/dt", &file, (0.0651, 0.00788)),
+        ("dη/dτ", &stretched, (0.0689, 0.00752)),
+    ] {
+        let n = seed004_norms(r);
+        let sat = on_the_limit(r, 100.0);
+        println!("two-link composite, {reading}: {n:?}, {sat} samples on the limit");
+        assert!(!r.diverged);
+        assert!(sat > 0, "the limit never acted");
+        assert!(r.metrics.peak_torque <= 100.0);
+        assert!(n.inf < 0.1 && n.inf_after < 0.01, "{n:?}");
+        reproduces("max error", n.inf, noted.0, 5e-3);
+        reproduces("max error after 3 s", n.inf_after, noted.1, 5e-3);
+    }
+    // Without the limit the law asks for more than 100 N m.
+    let free = simulate_value(without(
+        value("taghirad_khosravi_two_link_composite"),
+        "/actuator",
+    ))
+    .expect("runs");
+    println!(
+        "two-link composite unlimited: peak |u| {:.1} N m",
+        free.metrics.peak_torque
+    );
+    assert!(free.metrics.peak_torque > 100.0);
+    // The reference is eq. 88 as printed, `ExponentialReference::seed004_eq88`, bit for bit.
+    let eq88 = ExponentialReference::<f64, 2>::seed004_eq88();
+    for (k, t) in file.t.iter().enumerate() {
+        assert_eq!(file.reference.row(k), eq88.sample(*t).position().as_slice());
+    }
+}
+
+#[test]
+fn taghirad_khosravi_two_link_rigid_law_alone_fails() {
+    // Unlimited: the state goes non-finite, the result stops at the last finite sample.
+    let r = run("taghirad_khosravi_two_link_rigid");
+    println!(
+        "two-link u0 alone: diverged {} at {:?}, max |e| {:.3e} rad",
+        r.diverged, r.diverged_at, r.metrics.max_error
+    );
+    assert!(r.diverged);
+    let at = r.diverged_at.expect("a divergence time");
+    assert_eq!(Some(&at), r.t.last());
+    assert!((1.5..2.5).contains(&at), "{at}");
+    assert!(r.q.data.iter().chain(&r.u.data).all(|x| x.is_finite()));
+    assert_eq!(r.metrics.settling_time, None);
+    // With the composite run's ±100 N m the state stays finite but the links spin away.
+    let limited = simulate_value(with(
+        value("taghirad_khosravi_two_link_rigid"),
+        "/actuator",
+        json!({"torque_limit_nm": [100.0, 100.0]}),
+    ))
+    .expect("runs");
+    let n = seed004_norms(&limited);
+    let sat = on_the_limit(&limited, 100.0);
+    println!(
+        "two-link u0 alone, ±100 N m: {n:?}, {sat} of {} samples on the limit",
+        limited.t.len()
+    );
+    assert!(!limited.diverged);
+    assert!(n.inf_after > 10.0, "{n:?}");
+    assert!(sat > limited.t.len() / 2);
+}
+
+#[test]
+fn taghirad_khosravi_rest_to_rest_reference_and_explicit_parameters() {
+    // The exact curve behind eq. 88: from rest at 0 to π/2, τ = 1 s, 1.2 s.
+    let base = with(
+        value("taghirad_khosravi_two_link_composite"),
+        "/duration_s",
+        json!(3.0),
+    );
+    let exact = with(
+        base.clone(),
+        "/reference",
+        json!({"kind": "exponential_rest_to_rest", "start_position": [0.0, 0.0],
+               "end_position": [std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2],
+               "time_constant_1_s": 1.0, "time_constant_2_s": 1.2}),
+    );
+    let r = simulate_value(exact).expect("runs");
+    let curve = ExponentialReference::<f64, 2>::rest_to_rest(
+        0.0,
+        SVector::zeros(),
+        SVector::repeat(std::f64::consts::FRAC_PI_2),
+        1.0,
+        1.2,
+    )
+    .unwrap();
+    for (k, t) in r.t.iter().enumerate() {
+        assert_eq!(r.reference.row(k), curve.sample(*t).position().as_slice());
+    }
+    assert!(r.error.row(0).iter().all(|e| e.abs() < 1e-15));
+    println!(
+        "two-link composite, exact rest-to-rest reference: max |e_i| {:.4} rad",
+        r.metrics.max_error
+    );
+    assert!(!r.diverged && r.metrics.max_error < 0.1);
+    // Explicit parameters equal to the presets reproduce the preset runs bit for bit.
+    let preset = simulate_value(base.clone()).expect("runs");
+    let link =
+        json!({"mass_kg": 1.0, "length_m": 1.0, "com_distance_m": 0.5, "inertia_kg_m2": 1.0});
+    let joint = json!({"stiffness_nm_per_rad": 100.0, "motor_inertia_kg_m2": 1.0});
+    let explicit = with(
+        base,
+        "/plant",
+        json!({"kind": "two_link_elastic_joint", "links": [link, link], "joints": [joint, joint], "gravity_m_s2": 9.8}),
+    );
+    assert!(simulate_value(explicit).expect("runs") == preset);
+    let single = with(
+        value("taghirad_khosravi_robust_worst_case_stretched_time"),
+        "/duration_s",
+        json!(1.0),
+    );
+    let explicit = with(
+        with(
+            single.clone(),
+            "/plant",
+            json!({"kind": "single_link_elastic_joint", "mass_kg": 5.0, "com_distance_m": 3.0,
+                   "inertia_kg_m2": 2.0, "gravity_m_s2": 9.8, "stiffness_nm_per_rad": 100.0,
+                   "motor_inertia_kg_m2": 2.0}),
+        ),
+        "/controller/model",
+        json!({"mass_kg": 2.0, "com_distance_m": 1.0, "inertia_kg_m2": 1.5, "gravity_m_s2": 9.8,
+               "stiffness_nm_per_rad": 100.0, "motor_inertia_kg_m2": 1.5}),
+    );
+    assert!(simulate_value(explicit).expect("runs") == simulate_value(single).expect("runs"));
+}
+
+#[test]
+fn taghirad_khosravi_the_controller_model_is_the_nominal_arm() {
+    // At t = 0 both arms are at rest at 0, so the sensors agree and the first torque is the
+    // law's alone: with `controller.model = nominal` the worst-case run's u(0) is the nominal
+    // run's; without it the law takes the worst-case plant's parameters (computed torque on
+    // I + J = 4 instead of 3, another manifold) and u(0) differs.
+    let short = |name: &str| with(value(name), "/duration_s", json!(1.0));
+    let worst = short("taghirad_khosravi_spong_worst_case_real_time");
+    let nominal_model = simulate_value(worst.clone()).expect("runs");
+    let own_model = simulate_value(without(worst, "/controller/model")).expect("runs");
+    let nominal_plant = simulate_value(short("taghirad_khosravi_spong_nominal")).expect("runs");
+    println!(
+        "Spong u(0): nominal plant {}, worst-case plant with nominal model {}, with its own model {}",
+        nominal_plant.u.row(0)[0],
+        nominal_model.u.row(0)[0],
+        own_model.u.row(0)[0]
+    );
+    assert_eq!(nominal_model.u.row(0), nominal_plant.u.row(0));
+    assert!(own_model.u.row(0)[0] > nominal_model.u.row(0)[0]);
+    assert!(nominal_model.q != nominal_plant.q);
+    // The plant's own parameters given explicitly as the model reproduce the default.
+    let same = with(
+        short("taghirad_khosravi_spong_nominal"),
+        "/controller/model",
+        json!({"kind": "single_link_elastic_joint", "preset": "nominal"}),
+    );
+    assert!(simulate_value(same).expect("runs") == nominal_plant);
+}
+
+#[test]
+fn taghirad_khosravi_sensor_channels_take_noise() {
+    let base = with(
+        value("taghirad_khosravi_robust_worst_case_stretched_time"),
+        "/duration_s",
+        json!(1.0),
+    );
+    let noisy = with(
+        base.clone(),
+        "/sensors",
+        json!({"seed": 3, "noise_std": {"link_angle_rad": 1e-4, "motor_rate_rad_s": 1e-3},
+               "quantization": {"motor_angle_rad": 1e-5}}),
+    );
+    let a = simulate_value(noisy.clone()).expect("runs");
+    assert!(a == simulate_value(noisy).expect("runs"));
+    assert!(a.u != simulate_value(base).expect("runs").u);
+}
+
+fn tk() -> Value {
+    with(
+        value("taghirad_khosravi_robust_worst_case_stretched_time"),
+        "/duration_s",
+        json!(0.01),
+    )
+}
+
+fn tk2() -> Value {
+    with(
+        value("taghirad_khosravi_two_link_composite"),
+        "/duration_s",
+        json!(0.01),
+    )
+}
+
+#[test]
+fn rule_elastic_joint_kinds_presets_and_plants() {
+    let (p, m) = rejects(with(tk(), "/plant/preset", json!("paper")));
+    assert_eq!(p, "plant.preset");
+    assert!(
+        m.contains("`paper`") && m.contains("nominal, worst_case"),
+        "{m}"
+    );
+    let (p, _) = rejects(with(tk2(), "/plant/preset", json!("nominal")));
+    assert_eq!(p, "plant.preset");
+    let (p, _) = rejects(with(tk(), "/controller/model/preset", json!("best_case")));
+    assert_eq!(p, "controller.model.preset");
+    let (p, m) = rejects(with(tk(), "/controller/fast_gain_reading", json!("tau")));
+    assert_eq!(p, "controller.fast_gain_reading");
+    assert!(
+        m.contains("real_time") && m.contains("stretched_time"),
+        "{m}"
+    );
+    let (p, _) = rejects(with(
+        value("taghirad_khosravi_rigid_pid"),
+        "/controller/slow_law",
+        json!("lqr"),
+    ));
+    assert_eq!(p, "controller.slow_law");
+    // A seed 004 law on another plant, another law on an elastic-joint plant.
+    let (p, m) = rejects(with(
+        value("deluca_lanari_ulivi_mixed"),
+        "/controller",
+        value("taghirad_khosravi_spong_nominal")["controller"].clone(),
+    ));
+    assert_eq!(p, "controller.kind");
+    assert!(
+        m.contains("`spong_composite`") && m.contains("`two_segment`"),
+        "{m}"
+    );
+    // With its nominal model the robust law's model is of the wrong kind on a flexible arm.
+    let (p, m) = rejects(with(ds(), "/controller", tk()["controller"].clone()));
+    assert_eq!(p, "controller.model.kind", "{m}");
+    let (p, m) = rejects(with(
+        without(ds(), "/controller/model"),
+        "/controller",
+        without(tk()["controller"].clone(), "/model"),
+    ));
+    assert_eq!(p, "controller.kind");
+    assert!(
+        m.contains("`robust_composite`") && m.contains("`flexible_arm`"),
+        "{m}"
+    );
+    let (p, m) = rejects(with(tk(), "/controller", ds()["controller"].clone()));
+    assert_eq!(p, "controller.kind");
+    assert!(m.contains("single_link_elastic_joint"), "{m}");
+    // The controller's model must be an arm of the plant's kind.
+    let (p, _) = rejects(with(
+        tk(),
+        "/controller/model",
+        json!({"kind": "two_link_elastic_joint", "preset": "paper"}),
+    ));
+    assert_eq!(p, "controller.model.kind");
+}
+
+#[test]
+fn rule_elastic_joint_missing_and_extra_fields() {
+    let (p, m) = rejects(without(tk(), "/controller/fast_gain_reading"));
+    assert_eq!(p, "controller.fast_gain_reading");
+    assert!(m.contains("missing field"), "{m}");
+    let (p, _) = rejects(without(tk(), "/controller/ki"));
+    assert_eq!(p, "controller.ki");
+    let (p, _) = rejects(with(
+        value("taghirad_khosravi_spong_nominal"),
+        "/controller/ki",
+        json!([1.0]),
+    ));
+    assert_eq!(p, "controller.ki");
+    // The rigid law alone: `ki` belongs to the PID only.
+    let (p, m) = rejects(with(
+        value("taghirad_khosravi_rigid_computed_torque"),
+        "/controller/ki",
+        json!([1.0]),
+    ));
+    assert_eq!(p, "controller.ki");
+    assert!(m.contains("computed_torque"), "{m}");
+    let (p, m) = rejects(without(
+        value("taghirad_khosravi_rigid_pid"),
+        "/controller/ki",
+    ));
+    assert_eq!(p, "controller.ki");
+    assert!(m.contains("missing"), "{m}");
+    let (p, _) = rejects(without(
+        value("taghirad_khosravi_rigid_pid"),
+        "/controller/slow_law",
+    ));
+    assert_eq!(p, "controller.slow_law");
+    // Without a preset every parameter (but the damping) is required.
+    let (p, m) = rejects(with(
+        tk(),
+        "/plant",
+        json!({"kind": "single_link_elastic_joint", "mass_kg": 5.0}),
+    ));
+    assert_eq!(p, "plant.com_distance_m");
+    assert!(m.contains("no preset"), "{m}");
+    let (p, _) = rejects(with(
+        tk2(),
+        "/plant",
+        json!({"kind": "two_link_elastic_joint"}),
+    ));
+    assert_eq!(p, "plant.links");
+    let (p, _) = rejects(with(tk(), "/plant/stiffness", json!(100.0)));
+    assert_eq!(p, "plant.stiffness");
+    let (p, _) = rejects(with(
+        tk2(),
+        "/plant/joints",
+        json!([{"stiffness_nm_per_rad": 100.0, "motor_inertia_kg_m2": 1.0, "gear_ratio": 1.0},
+               {"stiffness_nm_per_rad": 100.0, "motor_inertia_kg_m2": 1.0}]),
+    ));
+    assert_eq!(p, "plant.joints[0].gear_ratio");
+}
+
+#[test]
+fn rule_elastic_joint_non_physical_values_and_lengths() {
+    let (p, m) = rejects(with(tk(), "/plant/mass_kg", json!(-1.0)));
+    assert_eq!(format!("{p}: {m}"), "plant.mass_kg: must be > 0, got -1");
+    let (p, m) = rejects(with(tk(), "/plant/stiffness_nm_per_rad", json!(0.0)));
+    assert_eq!(
+        format!("{p}: {m}"),
+        "plant.stiffness_nm_per_rad: must be > 0, got 0"
+    );
+    let (p, _) = rejects(with(
+        tk(),
+        "/controller/model/motor_inertia_kg_m2",
+        json!(0.0),
+    ));
+    assert_eq!(p, "controller.model.motor_inertia_kg_m2");
+    let (p, _) = rejects(with(tk(), "/plant/link_damping_nms_per_rad", json!(-0.1)));
+    assert_eq!(p, "plant.link_damping_nms_per_rad");
+    let bad_link =
+        json!({"mass_kg": 1.0, "length_m": 1.0, "com_distance_m": -0.5, "inertia_kg_m2": 1.0});
+    let link =
+        json!({"mass_kg": 1.0, "length_m": 1.0, "com_distance_m": 0.5, "inertia_kg_m2": 1.0});
+    let (p, m) = rejects(with(tk2(), "/plant/links", json!([link, bad_link])));
+    assert_eq!(
+        format!("{p}: {m}"),
+        "plant.links[1].com_distance_m: must be > 0, got -0.5"
+    );
+    let (p, _) = rejects(with(tk2(), "/plant/links", json!([link])));
+    assert_eq!(p, "plant.links");
+    let (p, _) = rejects(with(
+        tk2(),
+        "/controller/model",
+        json!({"preset": "paper", "joints": [{"stiffness_nm_per_rad": 100.0, "motor_inertia_kg_m2": 1.0},
+                                             {"stiffness_nm_per_rad": 0.0, "motor_inertia_kg_m2": 1.0}]}),
+    ));
+    assert_eq!(p, "controller.model.joints[1].stiffness_nm_per_rad");
+    let (p, _) = rejects(with(tk2(), "/plant/gravity_m_s2", json!(-9.8)));
+    assert_eq!(p, "plant.gravity_m_s2");
+    // Gains: the law's own checks, under `controller`, quoting the value given.
+    let (p, m) = rejects(with(tk(), "/controller/kv/0", json!(-1.0)));
+    assert_eq!(
+        format!("{p}: {m}"),
+        "controller.kv[0]: must be >= 0, got -1"
+    );
+    let (p, m) = rejects(with(tk(), "/controller/fast_kv/0", json!(-5.0)));
+    assert_eq!(
+        format!("{p}: {m}"),
+        "controller.fast_kv[0]: must be >= 0, got -5"
+    );
+    let (p, _) = rejects(with(tk2(), "/controller/fast_kp/1", json!(-1.0)));
+    assert_eq!(p, "controller.fast_kp[1]");
+    // Vector lengths: one gain per joint, 2·L coordinates, one limit per motor.
+    let (p, m) = rejects(with(tk(), "/controller/kp", json!([500.0, 200.0])));
+    assert_eq!(
+        format!("{p}: {m}"),
+        "controller.kp: expected 1 values, got 2 ([500.0, 200.0])"
+    );
+    let (p, _) = rejects(with(tk2(), "/controller/fast_kv", json!([1.0])));
+    assert_eq!(p, "controller.fast_kv");
+    let (p, _) = rejects(with(tk2(), "/initial_state/q", json!([0.0, 0.0])));
+    assert_eq!(p, "initial_state.q");
+    let (p, _) = rejects(with(
+        tk2(),
+        "/actuator",
+        json!({"torque_limit_nm": [100.0]}),
+    ));
+    assert_eq!(p, "actuator.torque_limit_nm");
+    let (p, _) = rejects(with(
+        tk2(),
+        "/actuator",
+        json!({"torque_limit_nm": [100.0, -1.0]}),
+    ));
+    assert_eq!(p, "actuator.torque_limit_nm[1]");
+    let (p, _) = rejects(with(tk(), "/reference/amplitude", json!([2.0, 2.0])));
+    assert_eq!(p, "reference.amplitude");
+    // The exponential references.
+    let (p, _) = rejects(with(tk2(), "/reference/time_constant_1_s", json!(0.0)));
+    assert_eq!(p, "reference.time_constant_1_s");
+    let (p, _) = rejects(with(tk2(), "/reference/weight_1", json!([7.8539])));
+    assert_eq!(p, "reference.weight_1");
+    let (p, m) = rejects(with(
+        tk2(),
+        "/reference",
+        json!({"kind": "exponential_rest_to_rest", "start_position": [0.0, 0.0],
+               "end_position": [1.0, 1.0], "time_constant_1_s": 1.0, "time_constant_2_s": 1.0}),
+    ));
+    assert_eq!(p, "reference.time_constant_2_s");
+    assert!(m.contains("differ"), "{m}");
+    // Sensor channels are the law's.
+    let (p, m) = rejects(with(
+        tk(),
+        "/sensors",
+        json!({"noise_std": {"theta_rad": 1e-3}}),
+    ));
+    assert_eq!(p, "sensors.noise_std.theta_rad");
+    assert!(
+        m.contains("link_angle_rad") && m.contains("motor_rate_rad_s"),
+        "{m}"
+    );
 }
 
 // -------------------------------------------------------------- determinism, JSON = TOML
@@ -715,7 +1340,7 @@ fn rule_controller_model_matches_the_plant() {
 
 #[test]
 fn malformed_leaves_never_panic() {
-    // Replace every leaf of two scenarios, in turn, with hostile values: each run either
+    // Replace every leaf of four scenarios, in turn, with hostile values: each run either
     // succeeds or returns a scenario error — never an internal error (a caught panic).
     let hostile = [
         json!("x"),
@@ -734,6 +1359,8 @@ fn malformed_leaves_never_panic() {
             "/duration_s",
             json!(0.01),
         ),
+        tk(),
+        tk2(),
     ] {
         let mut leaves = Vec::new();
         fn walk(v: &Value, at: String, out: &mut Vec<String>) {
