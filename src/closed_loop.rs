@@ -117,10 +117,13 @@ where
         let t = timing.control_period_s * flex_dyn::nalgebra::convert::<f64, T>(k as f64);
         let out = law.update(&mut ctrl, t, &measure(t, &s));
         if !out.torque.iter().all(|u| u.is_finite()) || !record(t, &s, &out) {
+            // The time of the last recorded sample; a run that fails at its very first sample
+            // (a finite but absurd initial state) reports its start time, so a diverged run
+            // always says when.
             return LoopEnd {
                 final_state: s,
                 diverged: true,
-                diverged_at: last,
+                diverged_at: Some(last.unwrap_or(t)),
             };
         }
         last = Some(t);

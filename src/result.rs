@@ -85,7 +85,8 @@ pub struct SimResult {
     pub metrics: Metrics,
     /// True when the state stopped being finite before the end.
     pub diverged: bool,
-    /// Time of the last finite sample when diverged.
+    /// When diverged: the time of the last finite sample, or the start time if even the first
+    /// sample could not be computed (arrays then empty).
     pub diverged_at: Option<f64>,
 }
 

@@ -489,7 +489,7 @@ where
     });
     r.diverged = end.diverged;
     r.diverged_at = if end.diverged {
-        r.t.last().copied()
+        r.t.last().copied().or(end.diverged_at)
     } else {
         None
     };
