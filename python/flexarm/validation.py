@@ -27,6 +27,8 @@ SOURCES = {
     "cheong_chung_youm": "Cheong, Chung & Youm, Cartesian nonlinear PD of flexible arms",
     "regulators": "De Luca, Lanari & Ulivi, output regulation of a two-segment flexible arm",
     "feliu": "Feliu, Rattan & Brown, Control of flexible arms with friction in the joints",
+    "taghirad_khosravi": "Taghirad & Khosravi (with Spong), composite control of flexible "
+    "joint robots",
 }
 
 
@@ -68,6 +70,17 @@ def max_abs_coordinate(r: Result, prefix: str, t0: float = 0.0, deg: bool = Fals
         return math.nan
     value = float(np.abs(r.q[_window(r, t0)][:, cols]).max())
     return math.degrees(value) if deg else value
+
+
+def two_norm(r: Result, t_end: float = 10.0) -> float:
+    """√(Σ |e_k|² Δt) over the samples before ``t_end``: the time-scaled 2-norm of
+    ``tests/taghirad_khosravi_composite.rs`` (Euclidean over joints)."""
+    keep = r.t < t_end - 1e-9
+    e = r.error[keep]
+    if not e.size or len(r.t) < 2:
+        return math.nan
+    dt = float(r.t[1] - r.t[0])
+    return float(math.sqrt(float((e * e).sum()) * dt))
 
 
 def _fmt(x: float) -> Any:
@@ -172,7 +185,52 @@ def checks_for(scenario: Dict[str, Any], name: str) -> Tuple[str, List[Check]]:
             "joint PD: steady tip error (last 0.5 s)", "dead band F_c/K_p = 1.71e-2 rad",
             "reported (≤ 1.71e-2 rad)",
             lambda r: max_abs_error(r, float(r.t[-1]) - 0.5), lambda v: v <= 1.8e-2, "rad")]
+    if kind in ("elastic_joint_rigid", "spong_composite", "robust_composite"):
+        return SOURCES["taghirad_khosravi"], _composite_checks(scenario, name, kind)
     return "", []
+
+
+def _composite_checks(scenario: Dict[str, Any], name: str, kind: str) -> List[Check]:
+    """Seed 004 rows; figures and the two readings of K_vf in docs/paper-notes.md."""
+    plant = scenario.get("plant", {})
+    reading = str(scenario.get("controller", {}).get("fast_gain_reading", ""))
+    if kind == "elastic_joint_rigid":
+        return [Check("rigid-model law alone: tracking error unbounded", "diverges (Fig. 2, 5)",
+                      "diverges, or max |e| > 45 rad", lambda r: max_error_norm(r),
+                      lambda v: True, "rad")]
+    if plant.get("kind") == "two_link_elastic_joint":
+        return [Check("two-link, eq. 88, ±100 N m: max |e| after 3 s", "tracks", "< 0.01 rad",
+                      lambda r: max_error_norm(r, 3.0), lambda v: v < 0.01, "rad")]
+    if plant.get("preset") != "worst_case":
+        return [Check("Spong composite, nominal plant: max |e| after 3 s", "tracks", "< 0.02 rad",
+                      lambda r: max_error_norm(r, 3.0), lambda v: v < 0.02, "rad")]
+    fast = "20_rad_s" in name
+    label = f"worst case, {'20' if fast else '8'} rad/s, K_vf on {reading}"
+    if kind == "spong_composite":
+        return [
+            Check(f"Spong, {label}: 2-norm √(Σe²Δt)", "—" if fast else "20.73", "reported",
+                  two_norm, lambda v: True, "rad √s"),
+            Check(f"Spong, {label}: max |e| after 3 s", "—" if fast else "1.123 (∞-norm)",
+                  "reported", lambda r: max_error_norm(r, 3.0), lambda v: True, "rad"),
+        ]
+    other = name.replace("robust", "spong")
+    if fast:
+        # At 20 rad/s the model contradicts Fig. 8 in both readings (paper-notes).
+        return [Check(f"robust / Spong, {label}: max |e| after 3 s", "\"quite desirable\"",
+                      "> 1: robust worse (the model contradicts the paper)",
+                      lambda r: max_error_norm(r, 3.0), lambda v: v > 1.0, "×",
+                      relative_to=other)]
+    better = reading == "stretched_time"
+    return [
+        Check(f"robust, {label}: 2-norm √(Σe²Δt)", "2.93", "reported", two_norm,
+              lambda v: True, "rad √s"),
+        Check(f"robust, {label}: max |e| after 3 s", "0.447 (∞-norm)", "reported",
+              lambda r: max_error_norm(r, 3.0), lambda v: True, "rad"),
+        Check(f"robust / Spong 2-norm, {label}", "0.14 (2.93 / 20.73)",
+              "< 1" if better else "> 1: robust worse in this reading (the model contradicts "
+              "the paper, see paper-notes)", two_norm,
+              (lambda v: v < 1.0) if better else (lambda v: v > 1.0), "×", relative_to=other),
+    ]
 
 
 def _deflection_residual(r: Result, t0: float) -> float:
@@ -196,7 +254,9 @@ def run_validation(
     for name, scenario in scenarios.items():
         r = results[name]
         source, checks = checks_for(scenario, name)
-        expect_divergence = scenario.get("controller", {}).get("kind") == "inversion"
+        # Laws whose paper claim is that the state grows without bound.
+        expect_divergence = scenario.get("controller", {}).get("kind") in (
+            "inversion", "elastic_joint_rigid")
         if not checks:
             checks = [Check("runs to the end, finite", "—", "no divergence",
                             lambda r: float(len(r.t)), lambda v: True, "samples")]
