@@ -151,6 +151,26 @@ fn experiments(c: &mut Criterion) {
         |c, n| bench_experiment(c, n, ex::feliu_joint_pd::<f64>()),
         |c, n| bench_experiment(c, n, ex::feliu_joint_pd::<f32>()),
     );
+    use ex::{SingleLinkLaw as Law, SingleLinkPlant as Plant};
+    for (name, law, plant) in [
+        ("spong_nominal", Law::Spong, Plant::Nominal),
+        ("spong_worst", Law::Spong, Plant::WorstCase),
+        ("robust_nominal", Law::Robust, Plant::Nominal),
+        ("robust_worst", Law::Robust, Plant::WorstCase),
+    ] {
+        both(
+            c,
+            name,
+            |c, n| bench_experiment(c, n, ex::taghirad_khosravi_single::<f64>(law, plant, false)),
+            |c, n| bench_experiment(c, n, ex::taghirad_khosravi_single::<f32>(law, plant, false)),
+        );
+    }
+    both(
+        c,
+        "tk_two_link",
+        |c, n| bench_experiment(c, n, ex::taghirad_khosravi_two_link::<f64>(false)),
+        |c, n| bench_experiment(c, n, ex::taghirad_khosravi_two_link::<f32>(false)),
+    );
 }
 
 /// The seed 002 inversion law (eq. 37) has no steady closed loop (it runs away by design),

@@ -10,7 +10,8 @@
 //! (`ClosedLoop::random_state`), restarts the experiment there and runs `steps` (default 10)
 //! closed-loop steps inside `measured_steps`; callgrind collects only inside that function and
 //! writes one profile part per call, so each part's total is the instruction count of
-//! `steps` steps from one state. `scripts/step_instructions.sh` runs it and reports the spread.
+//! `steps` steps from one state. `scripts/step_instructions.sh` runs it and reports the spread;
+//! `step_instructions --list` prints every experiment name.
 
 use flexarm::experiments::{by_name, Experiment, NAMES};
 use std::hint::black_box;
@@ -28,7 +29,13 @@ fn measured_steps(exp: &mut dyn Experiment, steps: usize) -> usize {
 }
 
 fn main() {
-    let mut args = std::env::args().skip(1);
+    let mut args = std::env::args().skip(1).peekable();
+    if args.peek().map(String::as_str) == Some("--list") {
+        for name in NAMES {
+            println!("{name}");
+        }
+        return;
+    }
     let name = args
         .next()
         .unwrap_or_else(|| "deluca_siciliano_pd".to_string());

@@ -8,8 +8,9 @@ cd "$(dirname "$0")/.."
 cargo build --release --example step_instructions >/dev/null 2>&1
 bin=target/release/examples/step_instructions
 if [ $# -eq 0 ]; then
-  set -- deluca_siciliano_pd deluca_siciliano_eq30 cheong_chung_youm dlu_linear dlu_direct \
-    dlu_indirect dlu_mixed feliu_nested feliu_joint_pd
+  # Every experiment of flexarm::experiments::NAMES.
+  mapfile -t names < <("$bin" --list)
+  set -- "${names[@]}"
 fi
 states=100
 steps=10

@@ -11,6 +11,13 @@
 //! | `cheong_chung_youm` | `tests/cheong_chung_youm.rs` | same arm, horizontal | eq. 5, ε = 0.5 | 1 ms, 8 × RK4 |
 //! | `dlu_linear`, `dlu_direct`, `dlu_indirect`, `dlu_mixed` | `tests/deluca_lanari_ulivi_tracking.rs` | two-segment arm (seed 002 eq. 41) | eq. 8, 33, 34 + 39, 40, quintic | 1 ms, 2 × RK4 |
 //! | `feliu_nested`, `feliu_joint_pd` | `tests/feliu_friction.rs` | one-link flexible arm (2 modes) + tanh Coulomb friction | nested loops, equal-bandwidth joint PD | 1 ms, 20 × RK4 |
+//! | `spong_nominal`, `spong_worst` | `tests/taghirad_khosravi_composite.rs` | single-link elastic joint (seed 004 Table 1, nominal / worst case) | Spong composite (eq. 63–68), `q_d = 2 sin 8t` | 1 ms, 8 × RK4 |
+//! | `robust_nominal`, `robust_worst` | same | same | robust composite (PID eq. 43, eq. 41, fast 5, 5), `q_d = 2 sin 8t` | 1 ms, 8 × RK4 |
+//! | `tk_two_link` | same | two-link elastic joint (seed 004 §6.2) | robust composite (eq. 85, 86), eq. 88 reference, ±100 N m | 1 ms, 8 × RK4 |
+//!
+//! The elastic-joint laws take the fast rate gain on `dη/dt` ([`FastGains::real_time`], the
+//! test's default reading); [`taghirad_khosravi_single`] and [`taghirad_khosravi_two_link`] also
+//! build the `dη/dτ` reading (`stretched = true`), whose step does the same work.
 //!
 //! The inversion law of seed 002 (eq. 37) is left out: its closed loop runs away by design
 //! (the test shows it), so its steady step cost is not a meaningful figure; its `update` is
@@ -24,6 +31,10 @@ use flex_ctrl::laws::cheong_chung_youm::{
     CartesianGains, CartesianReference, CheongChungYoum, TipSensors,
 };
 use flex_ctrl::laws::deluca_siciliano::{DeLucaSiciliano, GravityCompensation, JointSensors};
+use flex_ctrl::laws::elastic_joint_composite::{
+    CompositeParts, ControllerModel, ElasticJointComposite, FastGains,
+    JointSensors as CompositeSensors, RigidLaw,
+};
 use flex_ctrl::laws::feliu_nested_loops::{
     ArmSensors as FeliuSensors, Bandwidth, FeliuNestedLoops, JointPd, NestedLoopDesign,
 };
@@ -31,9 +42,12 @@ use flex_ctrl::laws::output_regulation::{
     ArmSensors as RegulatorSensors, DirectRegulator, IndirectRegulator, LinearRegulator,
     MixedRegulator, Poles,
 };
-use flex_ctrl::trajectory::Polynomial;
+use flex_ctrl::trajectory::{ExponentialReference, Polynomial, Sinusoid};
 use flex_ctrl::{ControlLaw, TorqueLimits};
 use flex_dyn::friction::{Friction, JointFriction, WithFriction};
+use flex_dyn::models::elastic_joint::{
+    PendulumLink, PlanarTwoLink, SingleLinkElasticJoint, TwoLinkElasticJoint,
+};
 use flex_dyn::models::flexible_link::{
     FlexibleArmParams, FlexibleLinkArm, LinkParams, ModalDamping, TwoLinkFlexibleArm,
 };
@@ -234,6 +248,11 @@ pub const NAMES: &[&str] = &[
     "dlu_mixed",
     "feliu_nested",
     "feliu_joint_pd",
+    "spong_nominal",
+    "spong_worst",
+    "robust_nominal",
+    "robust_worst",
+    "tk_two_link",
 ];
 
 /// The f64 experiment called `name` (see [`NAMES`]).
@@ -250,6 +269,27 @@ pub fn by_name(name: &str) -> Option<Box<dyn Experiment>> {
         "dlu_mixed" => Box::new(dlu_mixed::<f64>()),
         "feliu_nested" => Box::new(feliu_nested::<f64>()),
         "feliu_joint_pd" => Box::new(feliu_joint_pd::<f64>()),
+        "spong_nominal" => Box::new(taghirad_khosravi_single::<f64>(
+            SingleLinkLaw::Spong,
+            SingleLinkPlant::Nominal,
+            false,
+        )),
+        "spong_worst" => Box::new(taghirad_khosravi_single::<f64>(
+            SingleLinkLaw::Spong,
+            SingleLinkPlant::WorstCase,
+            false,
+        )),
+        "robust_nominal" => Box::new(taghirad_khosravi_single::<f64>(
+            SingleLinkLaw::Robust,
+            SingleLinkPlant::Nominal,
+            false,
+        )),
+        "robust_worst" => Box::new(taghirad_khosravi_single::<f64>(
+            SingleLinkLaw::Robust,
+            SingleLinkPlant::WorstCase,
+            false,
+        )),
+        "tk_two_link" => Box::new(taghirad_khosravi_two_link::<f64>(false)),
         _ => return None,
     })
 }
@@ -544,4 +584,132 @@ pub fn feliu_nested<T: RealField + Copy>() -> FeliuLoop<T, FeliuNestedLoops<T>> 
 /// The equal-bandwidth joint PD against the same friction.
 pub fn feliu_joint_pd<T: RealField + Copy>() -> FeliuLoop<T, JointPd<T>> {
     feliu(feliu_joint_pd_law(&feliu_arm()))
+}
+
+// ------------------------------------------------------------------ Taghirad–Khosravi (seed 004)
+
+/// The single-link composite law of seed 004 §6.1 (nominal controller model, sinusoid).
+pub type SingleLinkComposite<T> = ElasticJointComposite<T, PendulumLink<T>, Sinusoid<T, 1>, 1>;
+/// A single-link elastic-joint loop.
+pub type SingleLinkLoop<T> = ClosedLoop<T, SingleLinkElasticJoint<T>, SingleLinkComposite<T>, 2, 1>;
+/// The two-link composite law of seed 004 §6.2.
+pub type TwoLinkComposite<T> =
+    ElasticJointComposite<T, PlanarTwoLink<T>, ExponentialReference<T, 2>, 2>;
+/// The two-link elastic-joint loop.
+pub type TwoLinkLoop<T> = ClosedLoop<T, TwoLinkElasticJoint<T>, TwoLinkComposite<T>, 4, 2>;
+
+/// Which single-link law of seed 004 §6.1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SingleLinkLaw {
+    /// Spong's composite law: computed-torque `u₀` with `a₁ = 500/3`, `a₂ = 200/3`, fast 1, 1.
+    Spong,
+    /// The robust composite law: PID `u₀ = 200 ė + 500 e + 100 ∫e`, fast 5, 5.
+    Robust,
+}
+
+/// Which single-link plant of Table 1 (the controller is always nominal).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SingleLinkPlant {
+    /// Table 1 nominal values.
+    Nominal,
+    /// Table 1 variation zones at their top.
+    WorstCase,
+}
+
+fn composite_sense<T: RealField + Copy, P, const N: usize, const L: usize>(
+    _plant: &P,
+    s: &State<T, N>,
+) -> CompositeSensors<T, L> {
+    CompositeSensors::from_state(&s.q, &s.qd)
+}
+
+/// Fast gains `(K_pf, K_vf)` on `dη/dt` or, `stretched`, on `dη/dτ` (k̂ = 100 on every joint).
+fn fast_gains<T: RealField + Copy, const L: usize>(
+    kp: f64,
+    kv: f64,
+    stretched: bool,
+) -> FastGains<T, L> {
+    if stretched {
+        FastGains::stretched_time(c(kp), c(kv), &SVector::repeat(c(100.0)))
+    } else {
+        FastGains::real_time(c(kp), c(kv))
+    }
+}
+
+/// Seed 004 §6.1 as `tests/taghirad_khosravi_composite.rs` runs it: `q_d = 2 sin 8t`, the law
+/// on the nominal model, the plant `plant`, from the zero state, 1 kHz, 8 RK4 sub-steps.
+#[allow(clippy::expect_used)] // the paper's gains
+pub fn taghirad_khosravi_single<T: RealField + Copy>(
+    law: SingleLinkLaw,
+    plant: SingleLinkPlant,
+    stretched: bool,
+) -> SingleLinkLoop<T> {
+    let (rigid, fast) = match law {
+        SingleLinkLaw::Spong => (
+            RigidLaw::ComputedTorque {
+                kp: Vector1::new(c(500.0 / 3.0)),
+                kv: Vector1::new(c(200.0 / 3.0)),
+            },
+            fast_gains(1.0, 1.0, stretched),
+        ),
+        SingleLinkLaw::Robust => (
+            RigidLaw::Pid {
+                kp: Vector1::new(c(500.0)),
+                kv: Vector1::new(c(200.0)),
+                ki: Vector1::new(c(100.0)),
+            },
+            fast_gains(5.0, 5.0, stretched),
+        ),
+    };
+    let law = ElasticJointComposite::new(
+        ControllerModel::from_robot(&SingleLinkElasticJoint::<T>::nominal()),
+        rigid,
+        CompositeParts::composite(fast),
+        Sinusoid::zero_phase(c(2.0), c(8.0)).expect("valid sinusoid"),
+        TorqueLimits::unlimited(),
+        c(1e-3),
+    )
+    .expect("paper gains");
+    let plant = match plant {
+        SingleLinkPlant::Nominal => SingleLinkElasticJoint::nominal(),
+        SingleLinkPlant::WorstCase => SingleLinkElasticJoint::worst_case(),
+    };
+    ClosedLoop::new(
+        plant,
+        law,
+        composite_sense::<T, SingleLinkElasticJoint<T>, 2, 1>,
+        State::at_rest(SVector::zeros()),
+        c(1e-3),
+        8,
+        Method::Rk4,
+    )
+}
+
+/// Seed 004 §6.2: eq. 85 PID (K_P = (500, 200), K_V = K_I = (50, 50)), eq. 86 fast PD (1, 1),
+/// the eq. 88 reference as printed, torque clipped at ±100 N m, nominal plant and model, from
+/// the zero state, 1 kHz, 8 RK4 sub-steps.
+#[allow(clippy::expect_used)] // the paper's gains
+pub fn taghirad_khosravi_two_link<T: RealField + Copy>(stretched: bool) -> TwoLinkLoop<T> {
+    let law = ElasticJointComposite::new(
+        ControllerModel::from_robot(&TwoLinkElasticJoint::<T>::paper()),
+        RigidLaw::Pid {
+            kp: Vector2::new(c(500.0), c(200.0)),
+            kv: Vector2::new(c(50.0), c(50.0)),
+            ki: Vector2::new(c(50.0), c(50.0)),
+        },
+        CompositeParts::composite(fast_gains(1.0, 1.0, stretched)),
+        ExponentialReference::seed004_eq88(),
+        TorqueLimits::symmetric(Vector2::repeat(c(100.0))).expect("valid limit"),
+        c(1e-3),
+    )
+    .expect("paper gains");
+    ClosedLoop::new(
+        TwoLinkElasticJoint::paper(),
+        law,
+        composite_sense::<T, TwoLinkElasticJoint<T>, 4, 2>,
+        State::at_rest(SVector::zeros()),
+        c(1e-3),
+        8,
+        Method::Rk4,
+    )
 }

@@ -823,3 +823,47 @@ fn the_laws_run_in_f32() {
         1.0,
     );
 }
+
+#[test]
+fn experiments_module_builds_the_same_loops() {
+    // `flexarm::experiments` (benches, jitter, zero allocation, instruction counts) steps the
+    // same plants and laws as this file's runs: 1 s of each, bit-identical states.
+    use flexarm::experiments::{self as ex, SingleLinkLaw, SingleLinkPlant};
+    let steps = 1000;
+    for stretched in [false, true] {
+        for (law, plant) in [
+            (SingleLinkLaw::Spong, SingleLinkPlant::Nominal),
+            (SingleLinkLaw::Spong, SingleLinkPlant::WorstCase),
+            (SingleLinkLaw::Robust, SingleLinkPlant::Nominal),
+            (SingleLinkLaw::Robust, SingleLinkPlant::WorstCase),
+        ] {
+            let (reference, model) = match plant {
+                SingleLinkPlant::Nominal => (SingleLinkElasticJoint::nominal(), "nominal"),
+                SingleLinkPlant::WorstCase => (SingleLinkElasticJoint::worst_case(), "worst"),
+            };
+            let test_law = match law {
+                SingleLinkLaw::Spong => spong(8.0, stretched),
+                SingleLinkLaw::Robust => robust(8.0, stretched),
+            };
+            let trace = run_single(&reference, &test_law, 1.0);
+            let mut lp = ex::taghirad_khosravi_single::<f64>(law, plant, stretched);
+            for _ in 0..steps {
+                lp.step().unwrap();
+            }
+            assert_eq!(
+                lp.state, trace.final_state,
+                "{law:?} {model} stretched = {stretched}"
+            );
+        }
+        let trace = run_two(
+            &TwoLinkElasticJoint::paper(),
+            &two_law(composite2(stretched), Some(TWO_LINK_TORQUE_LIMIT_NM)),
+            1.0,
+        );
+        let mut lp = ex::taghirad_khosravi_two_link::<f64>(stretched);
+        for _ in 0..steps {
+            lp.step().unwrap();
+        }
+        assert_eq!(lp.state, trace.final_state, "two-link {stretched}");
+    }
+}

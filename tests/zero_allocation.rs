@@ -228,12 +228,42 @@ fn every_closed_loop_experiment_allocates_nothing() {
             closed_loop_allocates(ex::feliu_joint_pd::<f32>()),
         ),
     ];
-    for (name, n) in counts {
+    use ex::{SingleLinkLaw as Law, SingleLinkPlant as Plant};
+    let mut elastic = Vec::new();
+    for (name, law, plant) in [
+        ("spong_nominal", Law::Spong, Plant::Nominal),
+        ("spong_worst", Law::Spong, Plant::WorstCase),
+        ("robust_nominal", Law::Robust, Plant::Nominal),
+        ("robust_worst", Law::Robust, Plant::WorstCase),
+    ] {
+        elastic.push((
+            format!("{name} f64"),
+            closed_loop_allocates(ex::taghirad_khosravi_single::<f64>(law, plant, false)),
+        ));
+        elastic.push((
+            format!("{name} f32"),
+            closed_loop_allocates(ex::taghirad_khosravi_single::<f32>(law, plant, false)),
+        ));
+    }
+    elastic.push((
+        "tk_two_link f64".to_string(),
+        closed_loop_allocates(ex::taghirad_khosravi_two_link::<f64>(false)),
+    ));
+    elastic.push((
+        "tk_two_link f32".to_string(),
+        closed_loop_allocates(ex::taghirad_khosravi_two_link::<f32>(false)),
+    ));
+    let total = counts.len() + elastic.len();
+    for (name, n) in counts
+        .into_iter()
+        .map(|(name, n)| (name.to_string(), n))
+        .chain(elastic)
+    {
         assert_eq!(
             n, 0,
             "{name}: {n} allocations over {STEPS} closed-loop steps"
         );
     }
     // Every experiment by name is in the list above.
-    assert_eq!(counts.len(), 2 * ex::NAMES.len());
+    assert_eq!(total, 2 * ex::NAMES.len());
 }
