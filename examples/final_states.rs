@@ -20,7 +20,11 @@ fn main() {
                 failed += 1;
             }
         }
-        let state: Vec<String> = exp.state_f64().iter().map(|x| format!("{x:.16e}")).collect();
+        let state: Vec<String> = exp
+            .state_f64()
+            .iter()
+            .map(|x| format!("{x:.16e}"))
+            .collect();
         println!(
             "{{\"experiment\":\"{name}\",\"steps\":{steps},\"failed\":{failed},\"state\":[{}]}}",
             state.join(",")

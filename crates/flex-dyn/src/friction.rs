@@ -53,8 +53,19 @@ impl<T: RealField + Copy> JointFriction<T> {
     }
 
     /// Friction force `b q̇ + F_c tanh(q̇ / v_s)`, N·m.
+    ///
+    /// The `tanh` is [`fixed_cost::tanh`](crate::fixed_cost::tanh): the same instructions at
+    /// every speed (the platform `tanh` skips all work once saturated, which made the step cost
+    /// depend on whether the joint slides). A coordinate without Coulomb friction
+    /// (`F_c = 0`, e.g. [`JointFriction::none`]) skips the `tanh`: a branch on the parameters,
+    /// the same in every step.
+    #[inline]
     pub fn force(&self, qd: T) -> T {
-        self.viscous_nms_per_rad * qd + self.coulomb_nm * (qd / self.velocity_scale_rad_s).tanh()
+        let viscous = self.viscous_nms_per_rad * qd;
+        if self.coulomb_nm == T::zero() {
+            return viscous;
+        }
+        viscous + self.coulomb_nm * crate::fixed_cost::tanh(qd / self.velocity_scale_rad_s)
     }
 
     /// Largest slope `∂F/∂q̇ = b + F_c / v_s` (at `q̇ = 0`), N·m·s/rad: the damping that sets

@@ -28,6 +28,7 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod error;
+pub mod fixed_cost;
 pub mod friction;
 pub mod integrate;
 pub mod models;
