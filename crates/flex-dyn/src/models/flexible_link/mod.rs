@@ -453,7 +453,11 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
             let base = Self::delta_index(i, 0);
             // Columns link i moves: θ₁ … θᵢ, then δ₁ … δᵢ (contiguous from index L).
             let active = (i + 1) * (1 + M);
-            let col = |p: usize| if p <= i { p } else { L + p - (i + 1) };
+            let mut cols = [0usize; N];
+            for (p, slot) in cols.iter_mut().take(active).enumerate() {
+                *slot = if p <= i { p } else { L + p - (i + 1) };
+            }
+            let cols = &cols[..active];
 
             let alpha = a.dot(q);
             let alpha_dot = a.dot(qd);
@@ -485,8 +489,7 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
             let mut z = [T::zero(); N];
             let mut t = [T::zero(); N];
             let mut s0 = [T::zero(); N];
-            for p in 0..active {
-                let r = col(p);
+            for &r in cols {
                 t[r] = jo[0][r] * n[0] + jo[1][r] * n[1];
                 z[r] = jo[0][r] * ubar[0] + jo[1][r] * ubar[1] + uu_half * a[r];
             }
@@ -494,10 +497,10 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
                 z[base + j] += g.g1[j];
             }
             s0[base..base + M].copy_from_slice(&g.g0);
-            for pc in 0..active {
-                let cc = col(pc);
-                for pr in 0..=pc {
-                    let r = col(pr);
+            // Over the whole upper triangle: the columns link i does not move add exact zeros,
+            // and fixed bounds let the compiler unroll the loops.
+            for cc in 0..N {
+                for r in 0..=cc {
                     mass[(r, cc)] += g.g00 * (jo[0][r] * jo[0][cc] + jo[1][r] * jo[1][cc])
                         + (z[r] * a[cc] + a[r] * z[cc])
                         + (t[r] * s0[cc] + s0[r] * t[cc]);
@@ -517,8 +520,7 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
                 g.g00 * nuo[1] - w2 * (g.g01 * e[1] + g0d * n[1]) - two * alpha_dot * g0dd * e[1],
             ];
             let unu = g.g01 * nn0 - g0d * en0 + two * alpha_dot * ddgd;
-            for p in 0..active {
-                let r = col(p);
+            for &r in cols {
                 coriolis[r] += jo[0][r] * nubar[0] + jo[1][r] * nubar[1] + a[r] * unu;
             }
             for j in 0..M {
@@ -537,8 +539,7 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
                 }
                 for row in 0..2 {
                     let u_tip = n[row] * len - e[row] * w_tip;
-                    for p in 0..active {
-                        let r = col(p);
+                    for &r in cols {
                         jo[row][r] += u_tip * a[r];
                     }
                     for j in 0..M {
