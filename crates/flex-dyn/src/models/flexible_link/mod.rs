@@ -123,21 +123,6 @@ pub struct PointKinematics<T: RealField + Copy, const N: usize> {
     pub velocity_product: Vector2<T>,
 }
 
-/// The frame of link i and the pieces of its point Jacobians (see `docs/models.md`).
-struct LinkFrame<T: RealField + Copy, const N: usize, const M: usize> {
-    e: Vector2<T>,
-    n: Vector2<T>,
-    /// ∂/∂q of x n_i: the part of the Jacobian multiplying the abscissa x.
-    jac_x: SMatrix<T, 2, N>,
-    /// The part multiplying φ_j(x).
-    jac_mode: [SMatrix<T, 2, N>; M],
-    /// Velocity-product term multiplying x.
-    nu_x: Vector2<T>,
-    /// Velocity-product term multiplying φ_j(x).
-    nu_mode: [Vector2<T>; M],
-    deflection: [T; M],
-}
-
 /// A planar arm of L flexible links with M clamped-mass assumed modes each; N = L (1 + M)
 /// coordinates (checked at compile time), L joint torques.
 ///
@@ -370,60 +355,15 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
         L + link * M + mode
     }
 
-    fn link_frame(&self, i: usize, q: &SVector<T, N>, qd: &SVector<T, N>) -> LinkFrame<T, N, M> {
-        let row = &self.angle_rows[i];
-        let alpha = row.dot(q);
-        let alpha_dot = row.dot(qd);
-        let (s, c) = alpha.sin_cos();
-        let e = Vector2::new(c, s);
-        let n = Vector2::new(-s, c);
-        let jac_x = n * row.transpose();
-        let w2 = alpha_dot * alpha_dot;
-        let mut jac_mode = [SMatrix::<T, 2, N>::zeros(); M];
-        let mut nu_mode = [Vector2::zeros(); M];
-        let mut deflection = [T::zero(); M];
-        for j in 0..M {
-            let idx = Self::delta_index(i, j);
-            let (d, dd) = (q[idx], qd[idx]);
-            let mut jm = e * row.transpose() * (-d);
-            jm[(0, idx)] += n[0];
-            jm[(1, idx)] += n[1];
-            jac_mode[j] = jm;
-            nu_mode[j] = e * (cst::<T>(-2.0) * alpha_dot * dd) - n * (w2 * d);
-            deflection[j] = d;
+    /// The columns link i moves (θ₁ … θᵢ, then δ₁ … δᵢ, contiguous from index L) and how many
+    /// there are; the Jacobian columns of later links' coordinates are zero on link i.
+    fn moved_columns(i: usize) -> ([usize; N], usize) {
+        let active = (i + 1) * (1 + M);
+        let mut cols = [0usize; N];
+        for (p, slot) in cols.iter_mut().take(active).enumerate() {
+            *slot = if p <= i { p } else { L + p - (i + 1) };
         }
-        LinkFrame {
-            e,
-            n,
-            jac_x,
-            jac_mode,
-            nu_x: e * (-w2),
-            nu_mode,
-            deflection,
-        }
-    }
-
-    /// Kinematics of the tip of link `i` from its frame and the kinematics of its origin.
-    fn tip_of(
-        &self,
-        i: usize,
-        f: &LinkFrame<T, N, M>,
-        origin: &PointKinematics<T, N>,
-    ) -> PointKinematics<T, N> {
-        let len = self.params.links[i].length_m;
-        let md = &self.modes[i];
-        let mut tip = PointKinematics {
-            position: origin.position + f.e * len,
-            jacobian: origin.jacobian + f.jac_x * len,
-            velocity_product: origin.velocity_product + f.nu_x * len,
-        };
-        for j in 0..M {
-            let p = md.phi_tip[j];
-            tip.position += f.n * (p * f.deflection[j]);
-            tip.jacobian += f.jac_mode[j] * p;
-            tip.velocity_product += f.nu_mode[j] * p;
-        }
-        tip
+        (cols, active.min(N))
     }
 
     /// M(q) and c(q, q̇) by projecting the inertia forces of every mass element on the
@@ -452,11 +392,7 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
             let g = &self.gram[i];
             let base = Self::delta_index(i, 0);
             // Columns link i moves: θ₁ … θᵢ, then δ₁ … δᵢ (contiguous from index L).
-            let active = (i + 1) * (1 + M);
-            let mut cols = [0usize; N];
-            for (p, slot) in cols.iter_mut().take(active).enumerate() {
-                *slot = if p <= i { p } else { L + p - (i + 1) };
-            }
+            let (cols, active) = Self::moved_columns(i);
             let cols = &cols[..active];
 
             let alpha = a.dot(q);
@@ -559,17 +495,54 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
     }
 
     /// Position, Jacobian ∂x/∂q = (J_θ J_δ) and J̇ q̇ of the real (deformed) tip x = h(θ, δ).
+    ///
+    /// Link by link, from the structure of the point Jacobian (as in `inertia_terms`): the tip
+    /// of link i adds `ℓᵢ nᵢ aᵢᵀ + Σⱼ φᵢⱼ(ℓᵢ) (nᵢ Sᵢⱼ − δᵢⱼ eᵢ aᵢᵀ)` to the Jacobian of its origin,
+    /// accumulated entry by entry in place over the columns link i moves (no 2 × N matrix per
+    /// mode).
     pub fn tip_kinematics(&self, q: &SVector<T, N>, qd: &SVector<T, N>) -> PointKinematics<T, N> {
-        let mut point = PointKinematics {
-            position: Vector2::zeros(),
-            jacobian: SMatrix::zeros(),
-            velocity_product: Vector2::zeros(),
-        };
+        let minus_two = cst::<T>(-2.0);
+        let mut position = Vector2::<T>::zeros();
+        let mut jacobian = SMatrix::<T, 2, N>::zeros();
+        let mut velocity_product = Vector2::<T>::zeros();
         for i in 0..L {
-            let f = self.link_frame(i, q, qd);
-            point = self.tip_of(i, &f, &point);
+            let a = &self.angle_rows[i];
+            let alpha = a.dot(q);
+            let alpha_dot = a.dot(qd);
+            let (s, c) = alpha.sin_cos();
+            let e = Vector2::new(c, s);
+            let n = Vector2::new(-s, c);
+            let w2 = alpha_dot * alpha_dot;
+            let len = self.params.links[i].length_m;
+            let md = &self.modes[i];
+            let base = Self::delta_index(i, 0);
+            position += e * len;
+            velocity_product += e * (-w2) * len;
+            for j in 0..M {
+                let (d, dd, p) = (q[base + j], qd[base + j], md.phi_tip[j]);
+                position += n * (p * d);
+                velocity_product += (e * (minus_two * alpha_dot * dd) - n * (w2 * d)) * p;
+            }
+            let (cols, active) = Self::moved_columns(i);
+            for &r in &cols[..active] {
+                for row in 0..2 {
+                    let mut v = jacobian[(row, r)] + n[row] * a[r] * len;
+                    for j in 0..M {
+                        let mut m = e[row] * a[r] * (-q[base + j]);
+                        if r == base + j {
+                            m += n[row];
+                        }
+                        v += m * md.phi_tip[j];
+                    }
+                    jacobian[(row, r)] = v;
+                }
+            }
         }
-        point
+        PointKinematics {
+            position,
+            jacobian,
+            velocity_product,
+        }
     }
 
     /// Tip position x = h(θ, δ) (m).
