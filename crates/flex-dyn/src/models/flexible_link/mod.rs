@@ -375,6 +375,7 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
     /// rank-one and rank-two updates of the columns link i moves — θ₁ … θᵢ and δ₁ … δᵢ, those of
     /// later links are zero — plus the constant Gram block on δᵢ. Only the upper triangle is
     /// accumulated and mirrored at the end, so M is exactly symmetric.
+    #[inline(always)]
     fn inertia_terms(
         &self,
         q: &SVector<T, N>,
@@ -523,18 +524,22 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
                 position += n * (p * d);
                 velocity_product += (e * (minus_two * alpha_dot * dd) - n * (w2 * d)) * p;
             }
+            // Columns of earlier coordinates: θ₁ … θᵢ and δ₁ … δᵢ₋₁ (aᵢ may be non-zero there).
             let (cols, active) = Self::moved_columns(i);
-            for &r in &cols[..active] {
+            for &r in &cols[..active - M] {
                 for row in 0..2 {
+                    let ea = e[row] * a[r];
                     let mut v = jacobian[(row, r)] + n[row] * a[r] * len;
                     for j in 0..M {
-                        let mut m = e[row] * a[r] * (-q[base + j]);
-                        if r == base + j {
-                            m += n[row];
-                        }
-                        v += m * md.phi_tip[j];
+                        v += ea * (-q[base + j]) * md.phi_tip[j];
                     }
                     jacobian[(row, r)] = v;
+                }
+            }
+            // δᵢ's own columns: aᵢ is zero there, so only nᵢ φᵢⱼ(ℓᵢ) remains.
+            for j in 0..M {
+                for row in 0..2 {
+                    jacobian[(row, base + j)] = n[row] * md.phi_tip[j];
                 }
             }
         }
