@@ -47,8 +47,19 @@ def plot(
     ax = axes[0, 1]
     for j in deflections:
         ax.plot(t, result.q[:, j], label=names[j])
-    ax.set(title="deflections", xlabel="t (s)", ylabel="modal amplitude / rad")
-    if not deflections:
+    # Flexible links carry modal coordinates δ_ij (m); the two-segment arm a spring angle δ (rad).
+    modal = bool(deflections) and all(any(c.isdigit() for c in names[j]) for j in deflections)
+    ax.set(title="deflections", xlabel="t (s)",
+           ylabel="modal amplitude (m)" if modal else "spring deflection (rad)")
+    # Elastic joints: the deflection is link angle − motor angle of each joint.
+    pairs = [(names.index(n), names.index("motor" + n[len("link"):]), n[len("link"):])
+             for n in names if n.startswith("link") and "motor" + n[len("link"):] in names]
+    for link, motor, joint in pairs:
+        ax.plot(t, np.degrees(result.q[:, link] - result.q[:, motor]),
+                label=f"link{joint} − motor{joint}")
+    if pairs and not deflections:
+        ax.set_ylabel("joint deflection (deg)")
+    if not deflections and not pairs:
         ax.text(0.5, 0.5, "rigid coordinates only", ha="center", va="center",
                 transform=ax.transAxes)
     _legend(ax)
