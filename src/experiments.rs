@@ -428,56 +428,48 @@ where
     )
 }
 
-/// Seed 002 eq. 8 (linear regulator), quintic, seed 002 poles.
-#[allow(clippy::expect_used)] // the paper's poles
-pub fn dlu_linear<T: RealField + Copy>() -> DluLoop<T, LinearRegulator<T, Polynomial<T, 1>>> {
+/// A seed 002 regulator built by `new` on the eq. 41 arm, tracking the eq. 42 quintic, with the
+/// §4 poles and no torque limit.
+#[allow(clippy::expect_used)] // the paper's poles are placeable: a failure is a bug
+fn regulator_loop<T: RealField + Copy, L>(
+    new: impl FnOnce(
+        &TwoSegmentArm<T>,
+        Polynomial<T, 1>,
+        &Poles<T>,
+        TorqueLimits<T, 1>,
+    ) -> Result<L, flex_dyn::ParamError>,
+) -> DluLoop<T, L>
+where
+    L: ControlLaw<T, 1, Sensors = RegulatorSensors<T>>,
+{
     let arm = TwoSegmentArm::paper();
-    dlu(LinearRegulator::new(
+    dlu(new(
         &arm,
         quintic(),
         &Poles::seed002(),
         TorqueLimits::unlimited(),
     )
-    .expect("valid"))
+    .expect("the paper's poles"))
+}
+
+/// Seed 002 eq. 8 (linear regulator), quintic, seed 002 poles.
+pub fn dlu_linear<T: RealField + Copy>() -> DluLoop<T, LinearRegulator<T, Polynomial<T, 1>>> {
+    regulator_loop(LinearRegulator::new)
 }
 
 /// Seed 002 eq. 33 (direct regulator), quintic, seed 002 poles.
-#[allow(clippy::expect_used)] // the paper's poles
 pub fn dlu_direct<T: RealField + Copy>() -> DluLoop<T, DirectRegulator<T, Polynomial<T, 1>>> {
-    let arm = TwoSegmentArm::paper();
-    dlu(DirectRegulator::new(
-        &arm,
-        quintic(),
-        &Poles::seed002(),
-        TorqueLimits::unlimited(),
-    )
-    .expect("valid"))
+    regulator_loop(DirectRegulator::new)
 }
 
 /// Seed 002 eq. 34 + 39 (indirect regulator), quintic, seed 002 poles.
-#[allow(clippy::expect_used)] // the paper's poles
 pub fn dlu_indirect<T: RealField + Copy>() -> DluLoop<T, IndirectRegulator<T, Polynomial<T, 1>>> {
-    let arm = TwoSegmentArm::paper();
-    dlu(IndirectRegulator::new(
-        &arm,
-        quintic(),
-        &Poles::seed002(),
-        TorqueLimits::unlimited(),
-    )
-    .expect("valid"))
+    regulator_loop(IndirectRegulator::new)
 }
 
 /// Seed 002 eq. 40 (mixed regulator), quintic, seed 002 poles.
-#[allow(clippy::expect_used)] // the paper's poles
 pub fn dlu_mixed<T: RealField + Copy>() -> DluLoop<T, MixedRegulator<T, Polynomial<T, 1>>> {
-    let arm = TwoSegmentArm::paper();
-    dlu(MixedRegulator::new(
-        &arm,
-        quintic(),
-        &Poles::seed002(),
-        TorqueLimits::unlimited(),
-    )
-    .expect("valid"))
+    regulator_loop(MixedRegulator::new)
 }
 
 // ------------------------------------------------------------------ Feliu–Rattan–Brown

@@ -77,13 +77,14 @@ pub fn non_negative<T: RealField + Copy>(field: Field, value: T) -> Result<T, Pa
     }
 }
 
-/// Rejects a vector with any entry NaN or ±∞; the error's `index` is the first bad axis.
-pub fn finite_axes<T: RealField + Copy, const D: usize>(
+/// Applies the scalar `rule` to every axis of `value`, naming the first bad axis as `index`.
+fn each_axis<T: RealField + Copy, const D: usize>(
     name: &'static str,
     value: &nalgebra::SVector<T, D>,
+    rule: fn(Field, T) -> Result<T, ParamError>,
 ) -> Result<(), ParamError> {
     for (axis, v) in value.iter().enumerate() {
-        finite(
+        rule(
             Field {
                 group: "",
                 index: Some(axis),
@@ -95,23 +96,22 @@ pub fn finite_axes<T: RealField + Copy, const D: usize>(
     Ok(())
 }
 
-/// Rejects a vector with any entry not finite or negative; `index` is the first bad axis.
+/// Rejects a vector with any entry NaN or ±∞; the error's `index` is the first bad axis.
+pub fn finite_axes<T: RealField + Copy, const D: usize>(
+    name: &'static str,
+    value: &nalgebra::SVector<T, D>,
+) -> Result<(), ParamError> {
+    each_axis(name, value, finite)
+}
+
+/// Rejects a vector with any entry not finite or negative; `index` is the first bad axis
+/// (non-finite entries are reported before negative ones, as a caller scanning for NaN expects).
 pub fn non_negative_axes<T: RealField + Copy, const D: usize>(
     name: &'static str,
     value: &nalgebra::SVector<T, D>,
 ) -> Result<(), ParamError> {
     finite_axes(name, value)?;
-    for (axis, v) in value.iter().enumerate() {
-        non_negative(
-            Field {
-                group: "",
-                index: Some(axis),
-                name,
-            },
-            *v,
-        )?;
-    }
-    Ok(())
+    each_axis(name, value, non_negative)
 }
 
 /// Rejects a vector with any entry not finite or not strictly positive (gains, limits).
@@ -120,15 +120,5 @@ pub fn positive_axes<T: RealField + Copy, const D: usize>(
     value: &nalgebra::SVector<T, D>,
 ) -> Result<(), ParamError> {
     finite_axes(name, value)?;
-    for (axis, v) in value.iter().enumerate() {
-        positive(
-            Field {
-                group: "",
-                index: Some(axis),
-                name,
-            },
-            *v,
-        )?;
-    }
-    Ok(())
+    each_axis(name, value, positive)
 }
