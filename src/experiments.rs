@@ -6,14 +6,18 @@
 //!
 //! | name | test | plant | law | period, integrator |
 //! | --- | --- | --- | --- | --- |
-//! | `deluca_siciliano_pd` | `tests/deluca_siciliano_regulation.rs` | two-link flexible arm (2 × 2 modes), gravity | eq. 8, constant gravity feedforward | 1 ms, 8 × RK4 |
-//! | `deluca_siciliano_eq30` | same | same | eq. 30, configuration gravity | 1 ms, 8 × RK4 |
-//! | `cheong_chung_youm` | `tests/cheong_chung_youm.rs` | same arm, horizontal | eq. 5, ε = 0.5 | 1 ms, 8 × RK4 |
-//! | `dlu_linear`, `dlu_direct`, `dlu_indirect`, `dlu_mixed` | `tests/deluca_lanari_ulivi_tracking.rs` | two-segment arm (seed 002 eq. 41) | eq. 8, 33, 34 + 39, 40, quintic | 1 ms, 2 × RK4 |
-//! | `feliu_nested`, `feliu_joint_pd` | `tests/feliu_friction.rs` | one-link flexible arm (2 modes) + tanh Coulomb friction | nested loops, equal-bandwidth joint PD | 1 ms, 20 × RK4 |
-//! | `spong_nominal`, `spong_worst` | `tests/taghirad_khosravi_composite.rs` | single-link elastic joint (seed 004 Table 1, nominal / worst case) | Spong composite (eq. 63–68), `q_d = 2 sin 8t` | 1 ms, 8 × RK4 |
-//! | `robust_nominal`, `robust_worst` | same | same | robust composite (PID eq. 43, eq. 41, fast 5, 5), `q_d = 2 sin 8t` | 1 ms, 8 × RK4 |
-//! | `tk_two_link` | same | two-link elastic joint (seed 004 §6.2) | robust composite (eq. 85, 86), eq. 88 reference, ±100 N m | 1 ms, 8 × RK4 |
+//! | `deluca_siciliano_pd` | `tests/deluca_siciliano_regulation.rs` | two-link flexible arm (2 × 2 modes), gravity | eq. 8, constant gravity feedforward | 1 ms, 1 × RK4 |
+//! | `deluca_siciliano_eq30` | same | same | eq. 30, configuration gravity | 1 ms, 1 × RK4 |
+//! | `cheong_chung_youm` | `tests/cheong_chung_youm.rs` | same arm, horizontal | eq. 5, ε = 0.5 | 1 ms, 1 × RK4 |
+//! | `dlu_linear`, `dlu_direct`, `dlu_indirect`, `dlu_mixed` | `tests/deluca_lanari_ulivi_tracking.rs` | two-segment arm (seed 002 eq. 41) | eq. 8, 33, 34 + 39, 40, quintic | 1 ms, 1 × RK4 |
+//! | `feliu_nested`, `feliu_joint_pd` | `tests/feliu_friction.rs` | one-link flexible arm (2 modes) + tanh Coulomb friction | nested loops, equal-bandwidth joint PD | 1 ms, 8 × RK4 |
+//! | `spong_nominal`, `spong_worst` | `tests/taghirad_khosravi_composite.rs` | single-link elastic joint (seed 004 Table 1, nominal / worst case) | Spong composite (eq. 63–68), `q_d = 2 sin 8t` | 1 ms, 1 × RK4 |
+//! | `robust_nominal`, `robust_worst` | same | same | robust composite (PID eq. 43, eq. 41, fast 5, 5), `q_d = 2 sin 8t` | 1 ms, 1 × RK4 |
+//! | `tk_two_link` | same | two-link elastic joint (seed 004 §6.2) | robust composite (eq. 85, 86), eq. 88 reference, ±100 N m | 1 ms, 1 × RK4 |
+//!
+//! Sub-steps per period are the constants below ([`FLEXIBLE_ARM_SUBSTEPS`] …): the fewest that keep
+//! each loop within 1e-6 (rad, m) of a converged run over 3 s (`examples/substep_convergence.rs`,
+//! checked by `tests/substep_convergence.rs`).
 //!
 //! The elastic-joint laws take the fast rate gain on `dη/dt` ([`FastGains::real_time`], the
 //! test's default reading); [`taghirad_khosravi_single`] and [`taghirad_khosravi_two_link`] also
@@ -54,6 +58,20 @@ use flex_dyn::models::flexible_link::{
 use flex_dyn::models::two_segment::TwoSegmentArm;
 use flex_dyn::nalgebra::{RealField, SVector, Vector1, Vector2};
 use flex_dyn::{integrate, Method, Plant, State};
+
+/// RK4 sub-steps per 1 ms control period of the two-link flexible-arm loops. One suffices:
+/// over 3 s the trajectory stays within 4.5e-7 (rad, m) of a 256-sub-step run
+/// (`examples/substep_convergence.rs`, checked by `tests/substep_convergence.rs`); the 32 Hz
+/// second mode gives ωh = 0.20, well inside RK4's accurate range.
+pub const FLEXIBLE_ARM_SUBSTEPS: usize = 1;
+/// RK4 sub-steps per period of the two-segment (seed 002) loops: within 1.2e-9 with one.
+pub const TWO_SEGMENT_SUBSTEPS: usize = 1;
+/// RK4 sub-steps per period of the one-link arm with tanh Coulomb friction (Feliu loops): the
+/// friction slope F_c/v_s makes the plant stiff near stick; 8 keep both laws' runs within
+/// 5.2e-8 of the converged run (4 leave the joint PD's at 1.6e-6, 1 at 3.2e-5).
+pub const FRICTION_ARM_SUBSTEPS: usize = 8;
+/// RK4 sub-steps per period of the seed 004 elastic-joint loops: within 1.5e-8 with one.
+pub const ELASTIC_JOINT_SUBSTEPS: usize = 1;
 
 fn c<T: RealField + Copy>(x: f64) -> T {
     flex_dyn::nalgebra::convert::<f64, T>(x)
@@ -209,6 +227,10 @@ pub trait Experiment {
     fn randomize(&mut self, index: u64);
     /// The plant state now, as f64 (q then q̇).
     fn state_f64(&self) -> Vec<f64>;
+    /// Plant integration sub-steps per control period.
+    fn substeps(&self) -> usize;
+    /// Changes the plant integration sub-steps per control period (for convergence studies).
+    fn set_substeps(&mut self, substeps: usize);
 }
 
 impl<T, P, L, const N: usize, const U: usize> Experiment for ClosedLoop<T, P, L, N, U>
@@ -234,6 +256,12 @@ where
             .chain(self.state.qd.iter())
             .map(|x| x.to_subset().unwrap_or(f64::NAN))
             .collect()
+    }
+    fn substeps(&self) -> usize {
+        self.substeps
+    }
+    fn set_substeps(&mut self, substeps: usize) {
+        self.substeps = substeps;
     }
 }
 
@@ -313,7 +341,7 @@ fn deluca_siciliano_arm<T: RealField + Copy>() -> TwoLinkFlexibleArm<T> {
 }
 
 /// Seed 001 §V: regulation from θ = (−90°, 0) to θ_des = (−45°, 0), K_P = (18, 18),
-/// K_D = (10, 2), 1 kHz, 8 RK4 sub-steps; `compensation` picks eq. 8 or eq. 30.
+/// K_D = (10, 2), 1 kHz, one RK4 step per period; `compensation` picks eq. 8 or eq. 30.
 #[allow(clippy::expect_used)] // the paper's gains
 pub fn deluca_siciliano<T: RealField + Copy>(
     compensation: GravityCompensation,
@@ -335,7 +363,7 @@ pub fn deluca_siciliano<T: RealField + Copy>(
         deluca_siciliano_sense,
         State::at_rest(q),
         c(1e-3),
-        8,
+        FLEXIBLE_ARM_SUBSTEPS,
         Method::Rk4,
     )
 }
@@ -362,7 +390,7 @@ fn horizontal_arm<T: RealField + Copy>() -> TwoLinkFlexibleArm<T> {
 }
 
 /// Seed 000 eq. 5 on the seed 001 arm in the horizontal plane: set point (0.3, 0.7) m from
-/// θ = (0, 90°), K_p = 15 N/m, K_v = 8 N s/m, ε = 0.5, 1 kHz, 8 RK4 sub-steps.
+/// θ = (0, 90°), K_p = 15 N/m, K_v = 8 N s/m, ε = 0.5, 1 kHz, one RK4 step per period.
 #[allow(clippy::expect_used)] // the test's gains
 pub fn cheong_chung_youm<T: RealField + Copy>() -> CheongChungYoumLoop<T> {
     let law = CheongChungYoum::new(
@@ -384,7 +412,7 @@ pub fn cheong_chung_youm<T: RealField + Copy>() -> CheongChungYoumLoop<T> {
         tip_sense,
         State::at_rest(q),
         c(1e-3),
-        8,
+        FLEXIBLE_ARM_SUBSTEPS,
         Method::Rk4,
     )
 }
@@ -423,7 +451,7 @@ where
         regulator_sense,
         State::new(Vector2::zeros(), Vector2::zeros()),
         c(1e-3),
-        2,
+        TWO_SEGMENT_SUBSTEPS,
         Method::Rk4,
     )
 }
@@ -563,12 +591,12 @@ where
         feliu_sense,
         State::at_rest(SVector::zeros()),
         c(1e-3),
-        20,
+        FRICTION_ARM_SUBSTEPS,
         Method::Rk4,
     )
 }
 
-/// Feliu–Rattan–Brown nested loops against joint friction, 1 kHz, 20 RK4 sub-steps.
+/// Feliu–Rattan–Brown nested loops against joint friction, 1 kHz, 8 RK4 sub-steps.
 pub fn feliu_nested<T: RealField + Copy>() -> FeliuLoop<T, FeliuNestedLoops<T>> {
     feliu(feliu_law(&feliu_arm()))
 }
@@ -629,7 +657,7 @@ fn fast_gains<T: RealField + Copy, const L: usize>(
 }
 
 /// Seed 004 §6.1 as `tests/taghirad_khosravi_composite.rs` runs it: `q_d = 2 sin 8t`, the law
-/// on the nominal model, the plant `plant`, from the zero state, 1 kHz, 8 RK4 sub-steps.
+/// on the nominal model, the plant `plant`, from the zero state, 1 kHz, one RK4 step per period.
 #[allow(clippy::expect_used)] // the paper's gains
 pub fn taghirad_khosravi_single<T: RealField + Copy>(
     law: SingleLinkLaw,
@@ -672,14 +700,14 @@ pub fn taghirad_khosravi_single<T: RealField + Copy>(
         composite_sense::<T, SingleLinkElasticJoint<T>, 2, 1>,
         State::at_rest(SVector::zeros()),
         c(1e-3),
-        8,
+        ELASTIC_JOINT_SUBSTEPS,
         Method::Rk4,
     )
 }
 
 /// Seed 004 §6.2: eq. 85 PID (K_P = (500, 200), K_V = K_I = (50, 50)), eq. 86 fast PD (1, 1),
 /// the eq. 88 reference as printed, torque clipped at ±100 N m, nominal plant and model, from
-/// the zero state, 1 kHz, 8 RK4 sub-steps.
+/// the zero state, 1 kHz, one RK4 step per period.
 #[allow(clippy::expect_used)] // the paper's gains
 pub fn taghirad_khosravi_two_link<T: RealField + Copy>(stretched: bool) -> TwoLinkLoop<T> {
     let law = ElasticJointComposite::new(
@@ -701,7 +729,7 @@ pub fn taghirad_khosravi_two_link<T: RealField + Copy>(stretched: bool) -> TwoLi
         composite_sense::<T, TwoLinkElasticJoint<T>, 4, 2>,
         State::at_rest(SVector::zeros()),
         c(1e-3),
-        8,
+        ELASTIC_JOINT_SUBSTEPS,
         Method::Rk4,
     )
 }

@@ -1,6 +1,6 @@
 //! Cheong–Chung–Youm (seed 000): Cartesian nonlinear PD on the two-link flexible arm of seed
 //! 001 §V moved to the horizontal plane (g₀ = 0, as the paper assumes; it has no numeric case
-//! study of its own). Control at 1 kHz, 8 RK4 plant sub-steps per period.
+//! study of its own). Control at 1 kHz, one RK4 plant step per period.
 //!
 //! Regulation (Theorem 1, eq. 5): convergence of the real tip, the effect of ε on the residual
 //! vibration, and the Lyapunov function of the proof along the closed loop. Tracking
@@ -82,7 +82,7 @@ fn simulate<L: ControlLaw<f64, 2, Sensors = TipSensors<f64>>>(
         start(),
         LoopTiming {
             control_period_s: PERIOD_S,
-            substeps: 8,
+            substeps: 1,
             method: Method::Rk4,
             steps: (seconds / PERIOD_S).round() as usize,
         },

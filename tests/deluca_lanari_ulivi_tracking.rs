@@ -1,6 +1,6 @@
 //! De Luca–Lanari–Ulivi (seed 002) §4: end-effector tracking of the quintic (eq. 42) and cubic
 //! 0 → 90° in 1 s motions by the regulators of `flex_ctrl::laws::output_regulation`, closed
-//! loop at 1 kHz with two RK4 plant sub-steps per period, arm of eq. 41, from rest.
+//! loop at 1 kHz with one RK4 plant step per period, arm of eq. 41, from rest.
 //!
 //! Run with `--nocapture` to see every figure next to the paper's.
 
@@ -39,7 +39,7 @@ fn rest() -> State<f64, 2> {
     State::new(Vector2::zeros(), Vector2::zeros())
 }
 
-/// 1 kHz control, two RK4 sub-steps per period, `steps` periods.
+/// 1 kHz control, one RK4 step per period, `steps` periods.
 fn simulate<L>(law: &L, start: State<f64, 2>, steps: usize) -> Trace<f64, 2, 1, RegulatorTerms<f64>>
 where
     L: ControlLaw<f64, 1, Sensors = ArmSensors<f64>, Terms = RegulatorTerms<f64>>,
@@ -51,7 +51,7 @@ where
         start,
         LoopTiming {
             control_period_s: 1e-3,
-            substeps: 2,
+            substeps: 1,
             method: Method::Rk4,
             steps,
         },
@@ -373,7 +373,7 @@ where
         start,
         LoopTiming {
             control_period_s: period_s,
-            substeps: 2,
+            substeps: 1,
             method: Method::Rk4,
             steps: (seconds / period_s).round() as usize,
         },

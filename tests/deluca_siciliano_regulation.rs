@@ -1,8 +1,8 @@
 //! De Luca–Siciliano 1993 (seed 001) §V: the two-link flexible arm under gravity regulated by
 //! the joint PD + constant gravity feedforward (eq. 8–9) from θ = (−90°, 0) to
 //! θ_des = (−45°, 0); the nonlinear variant (eq. 30); the tip set point of eq. 31.
-//! Control at 1 kHz, plant integrated with 8 RK4 sub-steps per period (the 32 Hz mode needs
-//! them).
+//! Control at 1 kHz, plant integrated with one RK4 step per period (the 32 Hz mode gives
+//! ωh = 0.20; `tests/substep_convergence.rs` checks the run against a converged one).
 
 mod common;
 
@@ -59,7 +59,7 @@ fn simulate(
         start(),
         LoopTiming {
             control_period_s: 1e-3,
-            substeps: 8,
+            substeps: 1,
             method: Method::Rk4,
             steps: (seconds * 1000.0).round() as usize,
         },

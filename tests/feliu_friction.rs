@@ -38,7 +38,7 @@ const COULOMB_NM: f64 = 0.2 * TORQUE_LIMIT_NM;
 /// tanh velocity scale of the Coulomb term (rad/s): "holds" to within mrad/s.
 const STRIBECK_SCALE_RAD_S: f64 = 1e-3;
 /// RK4 sub-steps per control period (checked against the friction stiffness below).
-const SUBSTEPS: usize = 20;
+const SUBSTEPS: usize = 8;
 
 /// A lightweight arm: 1 m aluminium-strip-like link of 0.1 kg, EI = 6.5 N m², 0.1 kg payload
 /// at the tip, rotor inertia 0.1 kg m², 1 % modal damping, horizontal plane (no gravity).

@@ -1,5 +1,5 @@
 //! The firmware of `examples/firmware` (De Luca–Siciliano eq. 8 on the two-link flexible arm,
-//! f32, 1 kHz, 8 RK4 sub-steps, 3 s) built for `thumbv7em-none-eabihf`, run on an emulated
+//! f32, 1 kHz, one RK4 step per period, 3 s) built for `thumbv7em-none-eabihf`, run on an emulated
 //! Cortex-M4F (QEMU `mps2-an386`), ends in the same state as the host's f32 runs of the same
 //! loop:
 //!
@@ -192,7 +192,7 @@ fn host_final_state() -> State<f32, 6> {
         start,
         LoopTiming {
             control_period_s: 1e-3,
-            substeps: 8,
+            substeps: 1,
             method: Method::Rk4,
             steps: 3000,
         },

@@ -3,8 +3,8 @@
 //! `q_d = 2 sin 8t` and 20 rad/s) and on the two-link arm (eq. 85–88, torque saturation,
 //! ±50 % parameter variation).
 //!
-//! Every run: control at 1 kHz (zero-order hold), the plant integrated with RK4 in 8 fixed
-//! sub-steps per control period, from the zero state (all angles and rates 0, springs relaxed).
+//! Every run: control at 1 kHz (zero-order hold), the plant integrated with one fixed RK4
+//! step per control period (within 1.5e-8 of a converged run, `tests/substep_convergence.rs`), from the zero state (all angles and rates 0, springs relaxed).
 //! The controllers always carry the **nominal** parameters; only the plant changes.
 //!
 //! Error norms, on the link-angle tracking error `e_k = q_d(t_k) − q_link(t_k)` sampled at the
@@ -32,7 +32,7 @@ use flexarm::dyn_core::nalgebra::{SVector, Vector1, Vector2};
 use flexarm::dyn_core::{Method, Plant, State};
 
 const PERIOD_S: f64 = 1e-3;
-const SUBSTEPS: usize = 8;
+const SUBSTEPS: usize = 1;
 
 fn timing(duration_s: f64) -> LoopTiming<f64> {
     LoopTiming {

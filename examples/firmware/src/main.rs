@@ -2,7 +2,7 @@
 //! feedforward of eq. 8 regulating the on-board two-link flexible arm model
 //! (`FlexibleLinkArm<f32, 2, 2, 6>`, `FlexibleArmParams::de_luca_siciliano()`) from
 //! θ = (−90°, 0) to θ_des = (−45°, 0), K_P = diag(18, 18), K_D = diag(10, 2): 1 kHz control,
-//! 8 RK4 sub-steps per period, 3 simulated seconds — the loop of
+//! one RK4 step per period, 3 simulated seconds — the loop of
 //! `tests/deluca_siciliano_regulation.rs`, in f32.
 //!
 //! The modal analysis runs here, at start-up, in f32 (the same constructor the host calls): the
@@ -30,7 +30,7 @@ use flex_dyn::{integrate, Method, State};
 /// Control periods: 3 s at 1 kHz.
 const STEPS: u32 = 3000;
 const CONTROL_PERIOD_S: f32 = 1e-3;
-const SUBSTEPS: usize = 8;
+const SUBSTEPS: usize = 1;
 /// Iterations of the two-instruction calibration loop.
 const CALIBRATION_ITERATIONS: u32 = 1_000_000;
 

@@ -1,0 +1,62 @@
+//! How many RK4 sub-steps per control period each experiment needs: runs every experiment of
+//! `flexarm::experiments` (f64) for `steps` control periods (default 3000 = 3 s) with
+//! 1, 2, 4, … sub-steps and compares each run, sample by sample, with a reference run at
+//! `reference` sub-steps (default 256). One JSON line per experiment and sub-step count: the
+//! largest |q − q_ref| and |q̇ − q̇_ref| over the whole run, and whether the run stayed finite.
+//!
+//! `cargo run --release --example substep_convergence [steps] [reference] [experiment ...]`
+
+use flexarm::experiments::{by_name, Experiment, NAMES};
+
+/// The samples of one run: the state after every control period (q then q̇), or fewer if
+/// the run stopped being finite.
+fn run(exp: &mut dyn Experiment, substeps: usize, steps: usize) -> Vec<Vec<f64>> {
+    exp.reset();
+    exp.set_substeps(substeps);
+    let mut samples = Vec::with_capacity(steps);
+    for _ in 0..steps {
+        if !exp.step() {
+            break;
+        }
+        samples.push(exp.state_f64());
+    }
+    samples
+}
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let steps: usize = args.next().map_or(3000, |s| s.parse().expect("steps"));
+    let reference: usize = args.next().map_or(256, |s| s.parse().expect("reference"));
+    let chosen: Vec<String> = args.collect();
+    let names: Vec<&str> = if chosen.is_empty() {
+        NAMES.to_vec()
+    } else {
+        chosen.iter().map(String::as_str).collect()
+    };
+    for name in names {
+        let Some(mut exp) = by_name(name) else {
+            eprintln!("unknown experiment {name}");
+            std::process::exit(2);
+        };
+        let shipped = exp.substeps();
+        let reference_run = run(exp.as_mut(), reference, steps);
+        let n = reference_run.first().map_or(0, |s| s.len() / 2);
+        let mut substeps = 1;
+        while substeps < reference {
+            let samples = run(exp.as_mut(), substeps, steps);
+            let (mut dq, mut dqd) = (0.0f64, 0.0f64);
+            for (a, b) in samples.iter().zip(&reference_run) {
+                for k in 0..n {
+                    dq = dq.max((a[k] - b[k]).abs());
+                    dqd = dqd.max((a[n + k] - b[n + k]).abs());
+                }
+            }
+            let finite = samples.len() == reference_run.len();
+            println!(
+                "{{\"experiment\":\"{name}\",\"shipped_substeps\":{shipped},\"substeps\":{substeps},\"reference_substeps\":{reference},\"steps\":{steps},\"completed\":{},\"finite\":{finite},\"max_position_error\":{dq:.3e},\"max_rate_error\":{dqd:.3e}}}",
+                samples.len()
+            );
+            substeps *= 2;
+        }
+    }
+}

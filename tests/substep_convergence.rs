@@ -1,0 +1,65 @@
+//! The plant sub-steps each paper experiment ships with are enough: over 3 s of closed loop
+//! (3000 control periods), sample by sample, the run stays within 1e-6 (rad or m) in every
+//! coordinate and 1e-3 (rad/s or m/s) in every rate of the same loop integrated with 64
+//! sub-steps per period (which is itself within 1e-11 of a 256-sub-step run). The full sweep
+//! over 1, 2, 4, … sub-steps is `cargo run --release --example substep_convergence`.
+
+use flexarm::experiments::{by_name, Experiment, NAMES};
+
+const STEPS: usize = 3000;
+const REFERENCE_SUBSTEPS: usize = 64;
+const POSITION_TOLERANCE: f64 = 1e-6;
+const RATE_TOLERANCE: f64 = 1e-3;
+
+fn run(exp: &mut dyn Experiment, substeps: usize) -> Vec<Vec<f64>> {
+    exp.reset();
+    exp.set_substeps(substeps);
+    (0..STEPS)
+        .map(|_| {
+            assert!(exp.step(), "run stopped being finite");
+            exp.state_f64()
+        })
+        .collect()
+}
+
+/// Largest |position| and |rate| difference between two runs over all samples.
+fn deviation(a: &[Vec<f64>], b: &[Vec<f64>]) -> (f64, f64) {
+    let n = a[0].len() / 2;
+    let (mut dq, mut dqd) = (0.0f64, 0.0f64);
+    for (x, y) in a.iter().zip(b) {
+        for k in 0..n {
+            dq = dq.max((x[k] - y[k]).abs());
+            dqd = dqd.max((x[n + k] - y[n + k]).abs());
+        }
+    }
+    (dq, dqd)
+}
+
+#[test]
+fn shipped_substeps_match_a_converged_run() {
+    for name in NAMES {
+        let mut exp = by_name(name).expect("known experiment");
+        let shipped = exp.substeps();
+        let shipped_run = run(exp.as_mut(), shipped);
+        let reference = run(exp.as_mut(), REFERENCE_SUBSTEPS);
+        let (dq, dqd) = deviation(&shipped_run, &reference);
+        println!("{name}: {shipped} sub-steps, max |Δq| = {dq:.3e}, max |Δq̇| = {dqd:.3e}");
+        assert!(
+            dq <= POSITION_TOLERANCE && dqd <= RATE_TOLERANCE,
+            "{name}: {shipped} sub-steps deviate by {dq:e} (q), {dqd:e} (q̇)"
+        );
+    }
+}
+
+#[test]
+fn the_friction_loops_need_their_substeps() {
+    // The tanh Coulomb friction makes the Feliu plant stiff near stick: one RK4 step per period
+    // leaves the joint PD's run 3e-5 away from the converged one, so its 8 sub-steps are not
+    // padding (and the check above can fail).
+    let mut exp = by_name("feliu_joint_pd").expect("known experiment");
+    let one = run(exp.as_mut(), 1);
+    let reference = run(exp.as_mut(), REFERENCE_SUBSTEPS);
+    let (dq, _) = deviation(&one, &reference);
+    println!("feliu_joint_pd, 1 sub-step: max |Δq| = {dq:.3e}");
+    assert!(dq > 10.0 * POSITION_TOLERANCE, "{dq}");
+}
