@@ -10,8 +10,9 @@ Simulated by
   (a) flexarm: examples/peer_elastic_joint.rs (RK4, 1 ms, f64), built with cargo --release;
   (b) MuJoCo: two hinges coupled by a fixed tendon of stiffness k, RK4, 1 ms, contacts and
       constraints off, through mujoco.rollout;
-  (c) scipy solve_ivp on the same equations (RK45 at its default tolerance, at 1e-9, and at
-      1e-11 where its error is about flexarm's; output on the 1 kHz grid);
+  (c) scipy solve_ivp on the same equations (RK45 at its default tolerance and at 1e-9, 1e-10,
+      1e-11, around where its error comes down to flexarm's; output on the 1 kHz grid), and
+      which of them is the cheapest at least as accurate as flexarm ("equal accuracy");
 against a reference: solve_ivp DOP853 at rtol = atol = 1e-12 (its own error is shown by a
 second reference at 1e-13). Every figure comes from this one run: time per simulated second
 (best of N repeats, the integration alone, no process start-up or model compilation) and the
@@ -185,9 +186,11 @@ def main():
     rows.append(("scipy solve_ivp RK45 (default rtol 1e-3, atol 1e-6)", wall, final, f"{nfev} f evals"))
     wall, final, nfev = run_scipy(n, "RK45", 1e-9, 1e-9)
     rows.append(("scipy solve_ivp RK45 (rtol = atol = 1e-9)", wall, final, f"{nfev} f evals"))
-    # The tolerance at which RK45's error comes down to about flexarm's (RK4 at 1 ms).
-    wall, final, nfev = run_scipy(n, "RK45", 1e-11, 1e-11)
-    rows.append(("scipy solve_ivp RK45 (rtol = atol = 1e-11)", wall, final, f"{nfev} f evals"))
+    # Around the tolerance at which RK45's error comes down to flexarm's (RK4 at 1 ms): the
+    # summary below picks the loosest one that is at least as accurate as flexarm.
+    for tol in (1e-10, 1e-11):
+        wall, final, nfev = run_scipy(n, "RK45", tol, tol)
+        rows.append((f"scipy solve_ivp RK45 (rtol = atol = {tol:.0e})", wall, final, f"{nfev} f evals"))
     rows.append(("reference: solve_ivp DOP853 (rtol = atol = 1e-12)", ref_wall, ref, f"{ref_nfev} f evals"))
 
     fx_time = rows[0][1] / SECONDS
@@ -216,6 +219,13 @@ def main():
         dev_s = "—" if is_ref else f"{dev:.2e}"
         dev_r = "—" if is_ref else f"{dev / fx_dev:.3g}"
         print(f"{name:55} {per_s * 1e6:9.1f} µs {per_s / fx_time:10.1f} {dev_s:>10} {dev_r:>10}  {work}")
+    # Equal accuracy: the cheapest scipy run whose final deviation is no larger than flexarm's.
+    matched = [r for r in results if r["simulator"].startswith("scipy")
+               and r["max_abs_final_deviation"] <= fx_dev]
+    matched = min(matched, key=lambda r: r["time_per_simulated_s"]) if matched else None
+    if matched:
+        print(f"scipy at flexarm's accuracy or better: {matched['simulator']}, "
+              f"{matched['time_ratio_to_flexarm']:.0f}x flexarm's time")
     if args.json:
         args.json.write_text(
             json.dumps(
@@ -224,6 +234,7 @@ def main():
                     initial_q_rad=Q0,
                     seconds=SECONDS,
                     reference_self_error=float(np.max(np.abs(ref - ref_check))),
+                    scipy_at_flexarm_accuracy=matched,
                     results=results,
                 ),
                 indent=2,

@@ -6,7 +6,10 @@
 //! stopped being finite restarts the experiment (counted in `restarts`).
 //!
 //! This measures a desktop process on a shared machine, not a real-time target: preemption and
-//! other tenants show up in the tail. `docs/performance.md` says under which load it ran.
+//! other tenants show up in the tail. Run it pinned and at real-time priority to keep the
+//! machine's other processes out of the way (`chrt -f 90 taskset -c 1
+//! target/release/examples/jitter <experiment>`, as root); what is left is the kernel's timer
+//! tick and the hypervisor. `docs/performance.md` says under which load it ran.
 
 use flexarm::experiments::{by_name, NAMES};
 use std::time::Instant;
@@ -35,7 +38,9 @@ fn main() {
             exp.reset();
         }
     }
-    let mut ns = vec![0u64; steps];
+    // Filled with a non-zero value so every page of the buffer is written (mapped) here, not
+    // by a page fault between two timed steps (a zeroed allocation is mapped lazily).
+    let mut ns = vec![u64::MAX; steps];
     for slot in ns.iter_mut() {
         let t0 = Instant::now();
         let ok = exp.step();
