@@ -15,20 +15,26 @@ pub enum Method {
     SemiImplicitEuler,
 }
 
+// Both sub-steps are `#[inline(always)]`: inlined into the sub-step loop, the stage states stay
+// in registers, the plant's evaluations can inline next to them and the `?` of each evaluation
+// becomes one branch, instead of a `Result<State>` written to and read back from memory per
+// call.
+
+/// One classical RK4 sub-step. The operations and their order are those of the textbook
+/// tableau (`x + (k₁ + 2k₂ + 2k₃ + k₄) h/6`), written out per stage.
+#[inline(always)]
 fn rk4_substep<T, P, const N: usize, const U: usize>(
     plant: &P,
     s: &State<T, N>,
     u: &SVector<T, U>,
     h: T,
+    half: T,
+    sixth: T,
 ) -> Result<State<T, N>, DynamicsError>
 where
     T: RealField + Copy,
     P: Plant<T, N, U> + ?Sized,
 {
-    let half = h * nalgebra::convert::<f64, T>(0.5);
-    let sixth = h / nalgebra::convert::<f64, T>(6.0);
-    let two = nalgebra::convert::<f64, T>(2.0);
-
     let a1 = plant.forward_dynamics(&s.q, &s.qd, u)?;
     let v1 = s.qd;
     let q2 = s.q + v1 * half;
@@ -41,12 +47,15 @@ where
     let v4 = s.qd + a3 * h;
     let a4 = plant.forward_dynamics(&q4, &v4, u)?;
 
+    // `2k` as `k + k`: the same value as `2·k` (exact in binary floating point), one addition.
     Ok(State {
-        q: s.q + (v1 + v2 * two + v3 * two + v4) * sixth,
-        qd: s.qd + (a1 + a2 * two + a3 * two + a4) * sixth,
+        q: s.q + (v1 + (v2 + v2) + (v3 + v3) + v4) * sixth,
+        qd: s.qd + (a1 + (a2 + a2) + (a3 + a3) + a4) * sixth,
     })
 }
 
+/// One semi-implicit Euler sub-step.
+#[inline(always)]
 fn euler_substep<T, P, const N: usize, const U: usize>(
     plant: &P,
     s: &State<T, N>,
@@ -87,11 +96,21 @@ where
     let n = substeps.max(1);
     let h = dt / nalgebra::convert::<f64, T>(n as f64);
     let mut s = *state;
-    for _ in 0..n {
-        s = match method {
-            Method::Rk4 => rk4_substep(plant, &s, u, h)?,
-            Method::SemiImplicitEuler => euler_substep(plant, &s, u, h)?,
-        };
+    // The method is matched once, outside the sub-step loop, and the stage coefficients are
+    // computed once per call.
+    match method {
+        Method::Rk4 => {
+            let half = h * nalgebra::convert::<f64, T>(0.5);
+            let sixth = h / nalgebra::convert::<f64, T>(6.0);
+            for _ in 0..n {
+                s = rk4_substep(plant, &s, u, h, half, sixth)?;
+            }
+        }
+        Method::SemiImplicitEuler => {
+            for _ in 0..n {
+                s = euler_substep(plant, &s, u, h)?;
+            }
+        }
     }
     Ok(s)
 }

@@ -95,7 +95,8 @@ pub trait Plant<T: RealField + Copy, const N: usize, const U: usize> {
             + self.gravity_energy(&state.q)
     }
 
-    /// Forward dynamics q̈ = M⁻¹ (B u − c − d − k − g), by a fixed-size Cholesky solve.
+    /// Forward dynamics q̈ = M⁻¹ (B u − c − d − k − g), by [`solve_spd`] (closed form for
+    /// `N ≤ 2`, a fixed-size Cholesky solve otherwise).
     fn forward_dynamics(
         &self,
         q: &SVector<T, N>,
@@ -104,8 +105,73 @@ pub trait Plant<T: RealField + Copy, const N: usize, const U: usize> {
     ) -> Result<SVector<T, N>, DynamicsError> {
         let (mass, bias) = self.mass_and_bias(q, qd);
         let rhs = self.input_map(q) * u - bias;
-        Cholesky::new(mass)
-            .map(|factor| factor.solve(&rhs))
+        solve_spd(&mass, &rhs)
+    }
+}
+
+/// Solves `M x = b` for a symmetric positive definite `M`, with the same work for every `M`.
+///
+/// `N = 1` and `N = 2` are solved in closed form (`x = b / m`; Cramer's rule with one division
+/// by `det M`): Cholesky's square roots, pivot divisions and two triangular sweeps cost several
+/// times the dynamics of the small plants. Larger `N` use nalgebra's fixed-size Cholesky.
+/// `N` is a constant, so the choice costs nothing at run time.
+///
+/// # Errors
+/// [`DynamicsError::MassMatrixNotPositiveDefinite`] when a pivot is not > 0 (NaN included),
+/// the same condition as the Cholesky factorization's: for `N = 2` the pivots are `m₁₁` and
+/// `det M / m₁₁`, so the test is `m₁₁ > 0` and `det M > 0`.
+#[inline]
+pub fn solve_spd<T: RealField + Copy, const N: usize>(
+    mass: &SMatrix<T, N, N>,
+    rhs: &SVector<T, N>,
+) -> Result<SVector<T, N>, DynamicsError> {
+    // `get` instead of indexing keeps the step path free of panicking code; with `N` known
+    // the branches and bounds checks fold away.
+    let m = |r: usize, c: usize| mass.get((r, c)).copied().unwrap_or_else(T::zero);
+    let b = |i: usize| rhs.get(i).copied().unwrap_or_else(T::zero);
+    if N == 1 {
+        let m11 = m(0, 0);
+        if m11 > T::zero() {
+            Ok(SVector::from_element(b(0) / m11))
+        } else {
+            Err(DynamicsError::MassMatrixNotPositiveDefinite)
+        }
+    } else if N == 2 {
+        let (m11, m12, m22) = (m(0, 0), m(1, 0), m(1, 1));
+        let x = solve_spd2(m11, m12, m22, m11 * m22 - m12 * m12, b(0), b(1))?;
+        Ok(SVector::from_fn(|i, _| {
+            x.get(i).copied().unwrap_or_else(T::zero)
+        }))
+    } else {
+        Cholesky::new(*mass)
+            .map(|factor| factor.solve(rhs))
             .ok_or(DynamicsError::MassMatrixNotPositiveDefinite)
+    }
+}
+
+/// Solves the symmetric 2×2 system `[m₁₁ m₁₂; m₁₂ m₂₂] x = (b₁, b₂)` by Cramer's rule, given
+/// its determinant `det = m₁₁ m₂₂ − m₁₂²` (a model may know a better-conditioned closed form
+/// of it, e.g. with the cancelling terms removed analytically).
+///
+/// # Errors
+/// [`DynamicsError::MassMatrixNotPositiveDefinite`] unless `m₁₁ > 0` and `det > 0` (both
+/// Cholesky pivots positive; NaN fails).
+#[inline]
+pub fn solve_spd2<T: RealField + Copy>(
+    m11: T,
+    m12: T,
+    m22: T,
+    det: T,
+    b1: T,
+    b2: T,
+) -> Result<[T; 2], DynamicsError> {
+    if m11 > T::zero() && det > T::zero() {
+        let inv_det = T::one() / det;
+        Ok([
+            (m22 * b1 - m12 * b2) * inv_det,
+            (m11 * b2 - m12 * b1) * inv_det,
+        ])
+    } else {
+        Err(DynamicsError::MassMatrixNotPositiveDefinite)
     }
 }

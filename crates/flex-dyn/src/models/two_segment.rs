@@ -18,8 +18,9 @@
 //! with `θ` measured from the horizontal and gravity along −y; the gravity potential is then
 //! `U_g = (m g ℓ / 8)(3 sin θ + sin(θ + δ))`, zero with the arm horizontal.
 
+use crate::plant::solve_spd2;
 use crate::validate::{non_negative, positive, Field};
-use crate::{ParamError, Plant};
+use crate::{DynamicsError, ParamError, Plant};
 use nalgebra::{RealField, SMatrix, SVector};
 
 /// Physical parameters of the two-segment arm, SI units (seed 002 §3.1 and eq. 41).
@@ -79,6 +80,10 @@ pub struct TwoSegmentArm<T> {
     c: T,
     /// `m g ℓ / 8`, the gravity potential coefficient.
     g_coeff: T,
+    /// `b (a − b)` and `c²`: `det B(δ) = b (a − b) − c² cos² δ`, the determinant with its
+    /// cancelling `2bc cos δ` terms removed analytically (fewer operations, no cancellation).
+    det_const: T,
+    c_squared: T,
 }
 
 impl<T: RealField + Copy> TwoSegmentArm<T> {
@@ -116,12 +121,19 @@ impl<T: RealField + Copy> TwoSegmentArm<T> {
     fn build(params: TwoSegmentParams<T>) -> Self {
         let ml2 = params.mass_kg * params.length_m * params.length_m;
         let k = nalgebra::convert::<f64, T>;
+        let (a, b, c) = (
+            ml2 * k(5.0 / 24.0),
+            ml2 * k(1.0 / 24.0),
+            ml2 * k(1.0 / 16.0),
+        );
         Self {
             params,
-            a: ml2 * k(5.0 / 24.0),
-            b: ml2 * k(1.0 / 24.0),
-            c: ml2 * k(1.0 / 16.0),
+            a,
+            b,
+            c,
             g_coeff: params.mass_kg * params.gravity_mps2 * params.length_m * k(0.125),
+            det_const: b * (a - b),
+            c_squared: c * c,
         }
     }
 
@@ -173,6 +185,11 @@ impl<T: RealField + Copy> TwoSegmentArm<T> {
         )
     }
 
+    /// `n + d + k + g` given `sin δ`.
+    fn bias_from(&self, sin_d: T, q: &SVector<T, 2>, qd: &SVector<T, 2>) -> SVector<T, 2> {
+        self.velocity_from(sin_d, qd) + self.damping(qd) + self.elastic(q) + self.gravity(q)
+    }
+
     fn damping(&self, qd: &SVector<T, 2>) -> SVector<T, 2> {
         SVector::<T, 2>::new(
             self.params.joint_damping_nms_per_rad * qd.x,
@@ -185,6 +202,11 @@ impl<T: RealField + Copy> TwoSegmentArm<T> {
     }
 
     fn gravity(&self, q: &SVector<T, 2>) -> SVector<T, 2> {
+        // The paper's horizontal plane: no cosines to evaluate for a zero force (a branch on a
+        // parameter, taken the same way every step).
+        if self.g_coeff == T::zero() {
+            return SVector::zeros();
+        }
         let three = nalgebra::convert::<f64, T>(3.0);
         let cos_phi = (q.x + q.y).cos();
         SVector::<T, 2>::new(
@@ -243,8 +265,24 @@ impl<T: RealField + Copy> Plant<T, 2, 1> for TwoSegmentArm<T> {
         qd: &SVector<T, 2>,
     ) -> (SMatrix<T, 2, 2>, SVector<T, 2>) {
         let (sin_d, cos_d) = q.y.sin_cos();
-        let bias =
-            self.velocity_from(sin_d, qd) + self.damping(qd) + self.elastic(q) + self.gravity(q);
-        (self.mass_from(cos_d), bias)
+        (self.mass_from(cos_d), self.bias_from(sin_d, q, qd))
+    }
+
+    /// `B(δ)⁻¹ ((u, 0) − n − d − k − g)` by Cramer's rule with the closed-form determinant
+    /// `b (a − b) − c² cos² δ` ([`solve_spd2`]), one `sin_cos` of `δ` for `B` and `n`; the
+    /// input map `(1, 0)ᵀ` is applied by placing `u` in the first row.
+    #[inline]
+    fn forward_dynamics(
+        &self,
+        q: &SVector<T, 2>,
+        qd: &SVector<T, 2>,
+        u: &SVector<T, 1>,
+    ) -> Result<SVector<T, 2>, DynamicsError> {
+        let (sin_d, cos_d) = q.y.sin_cos();
+        let mass = self.mass_from(cos_d);
+        let bias = self.bias_from(sin_d, q, qd);
+        let det = self.det_const - self.c_squared * cos_d * cos_d;
+        let [x1, x2] = solve_spd2(mass.m11, mass.m21, mass.m22, det, u.x - bias.x, -bias.y)?;
+        Ok(SVector::<T, 2>::new(x1, x2))
     }
 }

@@ -26,9 +26,10 @@ pub mod two_link;
 pub use single_link::{PendulumLink, SingleLinkElasticJoint};
 pub use two_link::{PlanarLinkParams, PlanarTwoLink, TwoLinkElasticJoint};
 
+use crate::plant::solve_spd;
 use crate::validate::{non_negative, positive, Field};
 use crate::{DynamicsError, ParamError, Plant};
-use nalgebra::{Cholesky, RealField, SMatrix, SVector};
+use nalgebra::{RealField, SMatrix, SVector};
 
 /// Standard gravity used by the paper's examples (seed 004 Table 1 and §6.2), m/s².
 pub const PAPER_GRAVITY_M_S2: f64 = 9.8;
@@ -68,6 +69,21 @@ pub trait RigidLinks<T: RealField + Copy, const LINKS: usize> {
             self.link_mass_matrix(q),
             self.link_velocity_forces(q, qd) + self.link_gravity_forces(q),
         )
+    }
+
+    /// Solves `D(q₁) x = rhs` for the `mass` that [`link_mass_and_bias`](Self::link_mass_and_bias)
+    /// returned at the same `q₁`. The default is [`solve_spd`] (closed form up to 2 links);
+    /// links with a constant `D` override it with a product by `D⁻¹` computed at construction.
+    ///
+    /// # Errors
+    /// [`DynamicsError::MassMatrixNotPositiveDefinite`] when a pivot of `mass` is not > 0.
+    #[inline]
+    fn solve_link_mass(
+        &self,
+        mass: &SMatrix<T, LINKS, LINKS>,
+        rhs: &SVector<T, LINKS>,
+    ) -> Result<SVector<T, LINKS>, DynamicsError> {
+        solve_spd(mass, rhs)
     }
 }
 
@@ -155,6 +171,36 @@ impl<T: RealField + Copy> JointParams<T> {
 pub struct ElasticJointRobot<T: RealField + Copy, R, const LINKS: usize, const N: usize> {
     links: R,
     joints: [JointParams<T>; LINKS],
+    /// The joint parameters as per-joint vectors (computed once at construction), so that the
+    /// step path is plain vector arithmetic.
+    coeffs: JointCoefficients<T, LINKS>,
+}
+
+/// [`JointParams`] rearranged for the step path: one vector per parameter, and the reciprocal
+/// motor inertias (a product instead of a division on the motor rows).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct JointCoefficients<T: RealField + Copy, const LINKS: usize> {
+    stiffness: SVector<T, LINKS>,
+    link_damping: SVector<T, LINKS>,
+    motor_damping: SVector<T, LINKS>,
+    motor_inertia: SVector<T, LINKS>,
+    inv_motor_inertia: SVector<T, LINKS>,
+}
+
+impl<T: RealField + Copy, const LINKS: usize> JointCoefficients<T, LINKS> {
+    fn new(joints: &[JointParams<T>; LINKS]) -> Self {
+        let per_joint = |f: fn(&JointParams<T>) -> T| {
+            SVector::from_fn(|i, _| joints.get(i).map(f).unwrap_or_else(T::zero))
+        };
+        let motor_inertia = per_joint(|j| j.motor_inertia_kg_m2);
+        Self {
+            stiffness: per_joint(|j| j.stiffness_nm_per_rad),
+            link_damping: per_joint(|j| j.link_damping_nms_per_rad),
+            motor_damping: per_joint(|j| j.motor_damping_nms_per_rad),
+            motor_inertia,
+            inv_motor_inertia: motor_inertia.map(|j| T::one() / j),
+        }
+    }
 }
 
 impl<T, R, const LINKS: usize, const N: usize> ElasticJointRobot<T, R, LINKS, N>
@@ -179,17 +225,18 @@ where
         for (index, joint) in checked.iter_mut().enumerate() {
             *joint = joint.validated(index)?;
         }
-        Ok(Self {
-            links,
-            joints: checked,
-        })
+        Ok(Self::from_valid(links, checked))
     }
 
     /// Construction from values known to be valid (the paper's presets).
     pub(crate) fn from_valid(links: R, joints: [JointParams<T>; LINKS]) -> Self {
         #[allow(clippy::let_unit_value)] // forces evaluation of the compile-time shape check
         let () = Self::COORDINATES_ARE_LINKS_PLUS_MOTORS;
-        Self { links, joints }
+        Self {
+            links,
+            joints,
+            coeffs: JointCoefficients::new(&joints),
+        }
     }
 
     /// The rigid-link part.
@@ -231,16 +278,7 @@ where
     /// Elastic joint torques `z = K (q_link − q_motor)` (seed 004 eq. 1), N·m.
     pub fn spring_torques(&self, q: &SVector<T, N>) -> SVector<T, LINKS> {
         let (link, motor) = Self::split(q);
-        SVector::from_fn(
-            |i, _| match (self.joints.get(i), link.get(i), motor.get(i)) {
-                (Some(joint), Some(&ql), Some(&qm)) => joint.stiffness_nm_per_rad * (ql - qm),
-                _ => T::zero(),
-            },
-        )
-    }
-
-    fn per_joint(&self, f: impl Fn(&JointParams<T>) -> T) -> SVector<T, LINKS> {
-        SVector::from_fn(|i, _| self.joints.get(i).map(&f).unwrap_or_else(T::zero))
+        self.coeffs.stiffness.component_mul(&(link - motor))
     }
 
     /// `D(q₁)`, the link-row forces `C q̇₁ + g + B_l q̇₁ + z` and the motor-row forces
@@ -257,13 +295,10 @@ where
         let (link, motor) = Self::split(q);
         let (link_rate, motor_rate) = Self::split(qd);
         let (link_mass, link_bias) = self.links.link_mass_and_bias(&link, &link_rate);
-        let z = self
-            .per_joint(|j| j.stiffness_nm_per_rad)
-            .component_mul(&(link - motor));
-        let link_damping = self.per_joint(|j| j.link_damping_nms_per_rad);
-        let motor_damping = self.per_joint(|j| j.motor_damping_nms_per_rad);
-        let link_force = link_bias + z + link_damping.component_mul(&link_rate);
-        let motor_force = motor_damping.component_mul(&motor_rate) - z;
+        let k = &self.coeffs;
+        let z = k.stiffness.component_mul(&(link - motor));
+        let link_force = link_bias + z + k.link_damping.component_mul(&link_rate);
+        let motor_force = k.motor_damping.component_mul(&motor_rate) - z;
         (link_mass, link_force, motor_force)
     }
 
@@ -295,7 +330,7 @@ where
         let (link, _) = Self::split(q);
         Self::block_diagonal(
             &self.links.link_mass_matrix(&link),
-            &self.per_joint(|j| j.motor_inertia_kg_m2),
+            &self.coeffs.motor_inertia,
         )
     }
 
@@ -324,12 +359,8 @@ where
     /// `(B_l q̇₁ | B_m q̇₂)`: link viscous friction `F_d` (eq. 4) and motor damping `D` (eq. 3).
     fn dissipative_forces(&self, _q: &SVector<T, N>, qd: &SVector<T, N>) -> SVector<T, N> {
         let (link_rate, motor_rate) = Self::split(qd);
-        let link = self
-            .per_joint(|j| j.link_damping_nms_per_rad)
-            .component_mul(&link_rate);
-        let motor = self
-            .per_joint(|j| j.motor_damping_nms_per_rad)
-            .component_mul(&motor_rate);
+        let link = self.coeffs.link_damping.component_mul(&link_rate);
+        let motor = self.coeffs.motor_damping.component_mul(&motor_rate);
         Self::join(&link, &motor)
     }
 
@@ -349,7 +380,8 @@ where
         let (link, motor) = Self::split(q);
         let deflection = link - motor;
         let half = nalgebra::convert::<f64, T>(0.5);
-        self.per_joint(|j| j.stiffness_nm_per_rad)
+        self.coeffs
+            .stiffness
             .component_mul(&deflection)
             .dot(&deflection)
             * half
@@ -364,13 +396,16 @@ where
     ) -> (SMatrix<T, N, N>, SVector<T, N>) {
         let (link_mass, link_force, motor_force) = self.link_and_motor_forces(q, qd);
         (
-            Self::block_diagonal(&link_mass, &self.per_joint(|j| j.motor_inertia_kg_m2)),
+            Self::block_diagonal(&link_mass, &self.coeffs.motor_inertia),
             Self::join(&link_force, &motor_force),
         )
     }
 
     /// Block solve: `M = diag(D(q₁), J)` with `J` diagonal, so only the `LINKS × LINKS` link
-    /// block needs a Cholesky factorization; the motor rows are `q̈₂ = J⁻¹ (u − B_m q̇₂ + z)`.
+    /// block needs solving ([`RigidLinks::solve_link_mass`]: closed form up to two links, a
+    /// product by `I⁻¹` for the pendulum); the motor rows are `q̈₂ = J⁻¹ (u − B_m q̇₂ + z)`,
+    /// with `J⁻¹` computed at construction.
+    #[inline]
     fn forward_dynamics(
         &self,
         q: &SVector<T, N>,
@@ -378,11 +413,8 @@ where
         u: &SVector<T, LINKS>,
     ) -> Result<SVector<T, N>, DynamicsError> {
         let (link_mass, link_force, motor_force) = self.link_and_motor_forces(q, qd);
-        let link_accel = Cholesky::new(link_mass)
-            .map(|factor| factor.solve(&(-link_force)))
-            .ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
-        let motor_accel =
-            (u - motor_force).component_div(&self.per_joint(|j| j.motor_inertia_kg_m2));
+        let link_accel = self.links.solve_link_mass(&link_mass, &(-link_force))?;
+        let motor_accel = (u - motor_force).component_mul(&self.coeffs.inv_motor_inertia);
         Ok(Self::join(&link_accel, &motor_accel))
     }
 }

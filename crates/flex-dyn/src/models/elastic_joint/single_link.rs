@@ -17,7 +17,7 @@
 
 use super::{ElasticJointRobot, JointParams, RigidLinks, PAPER_GRAVITY_M_S2};
 use crate::validate::{non_negative, positive, Field};
-use crate::ParamError;
+use crate::{DynamicsError, ParamError};
 use nalgebra::{Matrix1, RealField, SVector, Vector1};
 
 /// One rigid link swinging about a horizontal axis: a compound pendulum (seed 004 eq. 60).
@@ -29,6 +29,10 @@ pub struct PendulumLink<T> {
     com_distance_m: T,
     inertia_kg_m2: T,
     gravity_m_s2: T,
+    /// `M g L`, the gravity torque amplitude (computed once, in the order the step path used).
+    gravity_torque_nm: T,
+    /// `1 / I`: the link row's solve is a product.
+    inv_inertia: T,
 }
 
 impl<T: RealField + Copy> PendulumLink<T> {
@@ -45,20 +49,33 @@ impl<T: RealField + Copy> PendulumLink<T> {
         inertia_kg_m2: T,
         gravity_m_s2: T,
     ) -> Result<Self, ParamError> {
-        Ok(Self {
-            mass_kg: positive(Field::top("mass_kg"), mass_kg)?,
-            com_distance_m: positive(Field::top("com_distance_m"), com_distance_m)?,
-            inertia_kg_m2: positive(Field::top("inertia_kg_m2"), inertia_kg_m2)?,
-            gravity_m_s2: non_negative(Field::top("gravity_m_s2"), gravity_m_s2)?,
-        })
+        Ok(Self::from_valid(
+            positive(Field::top("mass_kg"), mass_kg)?,
+            positive(Field::top("com_distance_m"), com_distance_m)?,
+            positive(Field::top("inertia_kg_m2"), inertia_kg_m2)?,
+            non_negative(Field::top("gravity_m_s2"), gravity_m_s2)?,
+        ))
+    }
+
+    fn from_valid(mass_kg: T, com_distance_m: T, inertia_kg_m2: T, gravity_m_s2: T) -> Self {
+        Self {
+            mass_kg,
+            com_distance_m,
+            inertia_kg_m2,
+            gravity_m_s2,
+            gravity_torque_nm: mass_kg * gravity_m_s2 * com_distance_m,
+            inv_inertia: T::one() / inertia_kg_m2,
+        }
     }
 
     /// The same link with gravity switched off (joint axis vertical).
     pub fn without_gravity(self) -> Self {
-        Self {
-            gravity_m_s2: T::zero(),
-            ..self
-        }
+        Self::from_valid(
+            self.mass_kg,
+            self.com_distance_m,
+            self.inertia_kg_m2,
+            T::zero(),
+        )
     }
 
     /// Link mass `M`, kg.
@@ -77,10 +94,6 @@ impl<T: RealField + Copy> PendulumLink<T> {
     pub fn gravity_m_s2(&self) -> T {
         self.gravity_m_s2
     }
-
-    fn gravity_torque_amplitude(&self) -> T {
-        self.mass_kg * self.gravity_m_s2 * self.com_distance_m
-    }
 }
 
 impl<T: RealField + Copy> RigidLinks<T, 1> for PendulumLink<T> {
@@ -96,12 +109,36 @@ impl<T: RealField + Copy> RigidLinks<T, 1> for PendulumLink<T> {
 
     /// `M g L sin q₁` (eq. 60).
     fn link_gravity_forces(&self, q: &SVector<T, 1>) -> Vector1<T> {
-        Vector1::new(self.gravity_torque_amplitude() * q.x.sin())
+        Vector1::new(self.gravity_torque_nm * q.x.sin())
     }
 
     /// `M g L (1 − cos q₁)`.
     fn link_gravity_energy(&self, q: &SVector<T, 1>) -> T {
-        self.gravity_torque_amplitude() * (T::one() - q.x.cos())
+        self.gravity_torque_nm * (T::one() - q.x.cos())
+    }
+
+    /// `(I, M g L sin q₁)`: no velocity term to add.
+    #[inline]
+    fn link_mass_and_bias(
+        &self,
+        q: &SVector<T, 1>,
+        _qd: &SVector<T, 1>,
+    ) -> (Matrix1<T>, Vector1<T>) {
+        (
+            Matrix1::new(self.inertia_kg_m2),
+            self.link_gravity_forces(q),
+        )
+    }
+
+    /// `rhs / I` as `rhs · I⁻¹` (`I⁻¹` from construction). `I > 0` is validated, so this never
+    /// fails.
+    #[inline]
+    fn solve_link_mass(
+        &self,
+        _mass: &Matrix1<T>,
+        rhs: &Vector1<T>,
+    ) -> Result<Vector1<T>, DynamicsError> {
+        Ok(rhs * self.inv_inertia)
     }
 }
 
@@ -117,12 +154,12 @@ impl<T: RealField + Copy> SingleLinkElasticJoint<T> {
     ) -> Self {
         let c = nalgebra::convert::<f64, T>;
         Self::from_valid(
-            PendulumLink {
-                mass_kg: c(mass_kg),
-                com_distance_m: c(com_distance_m),
-                inertia_kg_m2: c(link_inertia_kg_m2),
-                gravity_m_s2: c(PAPER_GRAVITY_M_S2),
-            },
+            PendulumLink::from_valid(
+                c(mass_kg),
+                c(com_distance_m),
+                c(link_inertia_kg_m2),
+                c(PAPER_GRAVITY_M_S2),
+            ),
             [JointParams::undamped(c(100.0), c(motor_inertia_kg_m2))],
         )
     }

@@ -153,17 +153,22 @@ impl<T: RealField + Copy> RigidLinks<T, 2> for PlanarTwoLink<T> {
         self.g1 * q.x.sin() + self.g2 * q.y.sin()
     }
 
-    /// One `sin_cos` of `θ₂ − θ₁` for both `D` and `C q̇`.
+    /// `D`, `C q̇` and `g` from one `sin_cos` of each link angle: `D` and `C q̇` need the sine
+    /// and cosine of `θ₂ − θ₁`, gravity the cosines of `θ₁` and `θ₂`, and the angle-difference
+    /// identities give the former from the latter (two `sin_cos` calls instead of a `sin_cos`
+    /// and two `cos`; the same values to round-off, ≈ 1 ulp of 1).
+    #[inline]
     fn link_mass_and_bias(
         &self,
         q: &SVector<T, 2>,
         qd: &SVector<T, 2>,
     ) -> (Matrix2<T>, Vector2<T>) {
-        let (sin_rel, cos_rel) = (q.y - q.x).sin_cos();
-        (
-            self.mass(cos_rel),
-            self.coriolis(sin_rel, qd) + self.gravity(q),
-        )
+        let (sin1, cos1) = q.x.sin_cos();
+        let (sin2, cos2) = q.y.sin_cos();
+        let sin_rel = sin2 * cos1 - cos2 * sin1;
+        let cos_rel = cos2 * cos1 + sin2 * sin1;
+        let gravity = Vector2::new(self.g1 * cos1, self.g2 * cos2);
+        (self.mass(cos_rel), self.coriolis(sin_rel, qd) + gravity)
     }
 }
 
