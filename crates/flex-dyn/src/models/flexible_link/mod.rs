@@ -13,12 +13,13 @@
 //! in δ, so `g_θ(θ, δ)` is linear in δ and `g_δ(θ)` depends on θ only, which makes the static
 //! deflection `δ_eq(θ) = −K⁻¹ g_δ(θ)` (eq. 9) exact for the model.
 
+mod ldlt;
 mod modal;
 
 pub use modal::LinkModes;
 
 use crate::validate::{non_negative, positive, Field};
-use crate::{ParamError, Plant};
+use crate::{DynamicsError, ParamError, Plant};
 use modal::{clamped_mass_modes, BeamData};
 use nalgebra::{RealField, SMatrix, SVector, Vector2};
 
@@ -123,6 +124,20 @@ pub struct PointKinematics<T: RealField + Copy, const N: usize> {
     pub velocity_product: Vector2<T>,
 }
 
+/// The trigonometry and angle rates one evaluation shares between its terms (see
+/// `FlexibleLinkArm::angles`).
+#[derive(Debug, Clone, Copy)]
+struct Angles<T, const L: usize> {
+    /// (sin αᵢ, cos αᵢ) of the link angles αᵢ = aᵢᵀ q.
+    link: [(T, T); L],
+    /// α̇ᵢ = aᵢᵀ q̇.
+    link_rate: [T; L],
+    /// (sin ᾱᵢ, cos ᾱᵢ) of the rigid angles ᾱᵢ = Σ_{k≤i} θ_k.
+    rigid: [(T, T); L],
+    /// Q_<i = Σ_{k<i} φ'_k(ℓ_k)ᵀ δ_k = αᵢ − ᾱᵢ.
+    slope_before: [T; L],
+}
+
 /// A planar arm of L flexible links with M clamped-mass assumed modes each; N = L (1 + M)
 /// coordinates (checked at compile time), L joint torques.
 ///
@@ -138,9 +153,10 @@ pub struct FlexibleLinkArm<T: RealField + Copy, const L: usize, const M: usize, 
     angle_rows: [SVector<T, N>; L],
     /// Rotor inertias of the hubs and the payload: constant, since their angles are linear in q.
     rotary_inertia: SMatrix<T, N, N>,
-    /// R_i = m_i d_i + ℓ_i M_beyond,i: static moment of link i and all it carries.
-    static_moment: [T; L],
-    /// v_ij + M_beyond,i φ_ij(ℓ_i): gravity coefficient of δ_ij (seed 001 g_31 …).
+    /// g₀ R_i, R_i = m_i d_i + ℓ_i M_beyond,i the static moment of link i and all it carries
+    /// (g₀ folded in at construction, so the step path does not multiply by it).
+    weight_moment: [T; L],
+    /// g₀ (v_ij + M_beyond,i φ_ij(ℓ_i)): gravity coefficient of δ_ij (seed 001 g_31 …).
     gravity_modal: [[T; M]; L],
     stiffness: SVector<T, N>,
     damping: SVector<T, N>,
@@ -275,7 +291,8 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
             g1: [T::zero(); M],
             gmm: SMatrix::zeros(),
         }; L];
-        let mut static_moment = [T::zero(); L];
+        let g0 = params.gravity_m_s2;
+        let mut weight_moment = [T::zero(); L];
         let mut gravity_modal = [[T::zero(); M]; L];
         let mut stiffness = SVector::<T, N>::zeros();
         let mut damping = SVector::<T, N>::zeros();
@@ -298,7 +315,7 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
                 for k in 0..M {
                     g.gmm[(j, k)] = md.gram[(j, k)] + point * md.phi_tip[j] * md.phi_tip[k];
                 }
-                gravity_modal[i][j] = md.v[j] + mass_beyond[i] * md.phi_tip[j];
+                gravity_modal[i][j] = (md.v[j] + mass_beyond[i] * md.phi_tip[j]) * g0;
                 let k_ij = md.stiffness[j];
                 stiffness[delta_index(i, j)] = k_ij;
                 damping[delta_index(i, j)] = match params.damping {
@@ -307,7 +324,7 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
                     ModalDamping::Ratio(z) => cst::<T>(2.0) * z * md.omega_rad_s[j] * link.mass_kg,
                 };
             }
-            static_moment[i] = link.mass_kg * link.com_m + len * mass_beyond[i];
+            weight_moment[i] = (link.mass_kg * link.com_m + len * mass_beyond[i]) * g0;
         }
 
         Ok(Self {
@@ -317,7 +334,7 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
             gram,
             angle_rows,
             rotary_inertia,
-            static_moment,
+            weight_moment,
             gravity_modal,
             stiffness,
             damping,
@@ -366,39 +383,87 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
         (cols, active.min(N))
     }
 
-    /// M(q) and c(q, q̇) by projecting the inertia forces of every mass element on the
-    /// Jacobian of its point, M = Σ ∫ Jᵀ J dm, c = Σ ∫ Jᵀ (J̇ q̇) dm (Kane's form of Lagrange's
-    /// equations), the integrals over each link reduced to its Gram matrix.
+    /// sin and cos of the link angles αᵢ = aᵢᵀ q (inertia terms, `LINK`) and of the rigid
+    /// angles ᾱᵢ = Σ_{k≤i} θ_k (gravity, `RIGID`), the rates α̇ᵢ and the slopes Q_<i.
     ///
-    /// The point Jacobian of link i is structured (`docs/models.md`): with uᵢ(x) = x nᵢ − wᵢ(x) eᵢ,
-    /// J(x) = J_oᵢ + uᵢ(x) aᵢᵀ + nᵢ φᵢ(x)ᵀ Sᵢ (Sᵢ selects δᵢ), so ∫ Jᵀ J dm is a handful of
-    /// rank-one and rank-two updates of the columns link i moves — θ₁ … θᵢ and δ₁ … δᵢ, those of
-    /// later links are zero — plus the constant Gram block on δᵢ. Only the upper triangle is
-    /// accumulated and mirrored at the end, so M is exactly symmetric.
+    /// αᵢ = ᾱᵢ + Q_<i with Q_<i = Σ_{k<i} φ'_k(ℓ_k)ᵀ δ_k, so α₁ = ᾱ₁ and link 1's pair serves
+    /// both: L = 2 takes three `sin_cos` calls per evaluation, not four.
     #[inline(always)]
-    fn inertia_terms(
+    fn angles<const LINK: bool, const RIGID: bool>(
         &self,
         q: &SVector<T, N>,
         qd: &SVector<T, N>,
-    ) -> (SMatrix<T, N, N>, SVector<T, N>) {
+    ) -> Angles<T, L> {
+        let mut out = Angles {
+            link: [(T::zero(), T::one()); L],
+            link_rate: [T::zero(); L],
+            rigid: [(T::zero(), T::one()); L],
+            slope_before: [T::zero(); L],
+        };
+        let mut rigid = T::zero();
+        let mut rigid_rate = T::zero();
+        let mut slope = T::zero();
+        let mut slope_rate = T::zero();
+        for i in 0..L {
+            rigid += q[i];
+            rigid_rate += qd[i];
+            if i == 0 {
+                let sc = rigid.sin_cos();
+                out.link[0] = sc;
+                out.rigid[0] = sc;
+            } else {
+                if LINK {
+                    out.link[i] = (rigid + slope).sin_cos();
+                }
+                if RIGID {
+                    out.rigid[i] = rigid.sin_cos();
+                }
+            }
+            out.link_rate[i] = rigid_rate + slope_rate;
+            out.slope_before[i] = slope;
+            let base = Self::delta_index(i, 0);
+            for j in 0..M {
+                slope += self.modes[i].dphi_tip[j] * q[base + j];
+                slope_rate += self.modes[i].dphi_tip[j] * qd[base + j];
+            }
+        }
+        out
+    }
+
+    /// M(q) (with `MASS`) and c(q, q̇) (with `VEL`) by projecting the inertia forces of every
+    /// mass element on the Jacobian of its point, M = Σ ∫ Jᵀ J dm, c = Σ ∫ Jᵀ (J̇ q̇) dm (Kane's
+    /// form of Lagrange's equations), the integrals over each link reduced to its Gram matrix.
+    /// Adds to the **upper triangle** of `mass` (the strict lower one is not touched) and to
+    /// `coriolis`.
+    ///
+    /// The point Jacobian of link i is structured (`docs/models.md`): with uᵢ(x) = x nᵢ − wᵢ(x) eᵢ,
+    /// J(x) = J_oᵢ + uᵢ(x) aᵢᵀ + nᵢ φᵢ(x)ᵀ Sᵢ (Sᵢ selects δᵢ), so ∫ Jᵀ J dm is a handful of
+    /// rank-one and rank-two updates plus the constant Gram block on δᵢ. With the coordinates
+    /// ordered (θ, δ₁, …, δ_L), link i moves only the columns before the end of δᵢ, and of
+    /// those J_oᵢ and aᵢ vanish on δᵢ's own (J_oᵢ also on all of them for link 1, whose origin
+    /// is fixed): the loops run over exactly these blocks, with bounds fixed by (i, L, M).
+    #[inline(always)]
+    fn inertia_terms<const MASS: bool, const VEL: bool>(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        angles: &Angles<T, L>,
+        mass: &mut SMatrix<T, N, N>,
+        coriolis: &mut SVector<T, N>,
+    ) {
         let two = cst::<T>(2.0);
         let half = cst::<T>(0.5);
-        let mut mass = self.rotary_inertia;
-        let mut coriolis = SVector::<T, N>::zeros();
-        // Jacobian (rows x, y) and velocity product of the origin of link i (tip of i − 1).
+        // Jacobian (rows x, y) and velocity product of the origin of link i (tip of i − 1):
+        // zero for link 1, non-zero only on columns before δᵢ afterwards.
         let mut jo = [[T::zero(); N]; 2];
         let mut nuo = [T::zero(); 2];
         for i in 0..L {
             let a = &self.angle_rows[i];
             let g = &self.gram[i];
+            // δᵢ occupies columns base … base + M − 1; aᵢ and J_oᵢ are zero from base on.
             let base = Self::delta_index(i, 0);
-            // Columns link i moves: θ₁ … θᵢ, then δ₁ … δᵢ (contiguous from index L).
-            let (cols, active) = Self::moved_columns(i);
-            let cols = &cols[..active];
-
-            let alpha = a.dot(q);
-            let alpha_dot = a.dot(qd);
-            let (s, c) = alpha.sin_cos();
+            let (s, c) = angles.link[i];
+            let alpha_dot = angles.link_rate[i];
             let (e, n) = ([c, s], [-s, c]);
             let w2 = alpha_dot * alpha_dot;
             // δ-weighted moments: Σ g0ⱼ δⱼ, Σ g0ⱼ δ̇ⱼ, Φ δ, δᵀ Φ δ, δ̇ᵀ Φ δ.
@@ -419,49 +484,60 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
                 ddgd += qd[base + j] * gd[j];
             }
 
-            // ū = ∫ u dm, ∫ |u|² dm; t = J_oᵀ n, p = J_oᵀ ū; z = p + S ᵀ g1 + ½ ∫|u|² a, so that
-            // ∫ Jᵀ J dm = g00 J_oᵀ J_o + z aᵀ + a zᵀ + t (Sᵀg0)ᵀ + (Sᵀg0) tᵀ + Sᵀ Φ S.
-            let ubar = [n[0] * g.g01 - e[0] * g0d, n[1] * g.g01 - e[1] * g0d];
-            let uu_half = (g.g11 + dgd) * half;
-            let mut z = [T::zero(); N];
-            let mut t = [T::zero(); N];
-            let mut s0 = [T::zero(); N];
-            for &r in cols {
-                t[r] = jo[0][r] * n[0] + jo[1][r] * n[1];
-                z[r] = jo[0][r] * ubar[0] + jo[1][r] * ubar[1] + uu_half * a[r];
-            }
-            for j in 0..M {
-                z[base + j] += g.g1[j];
-            }
-            s0[base..base + M].copy_from_slice(&g.g0);
-            // Over the whole upper triangle: the columns link i does not move add exact zeros,
-            // and fixed bounds let the compiler unroll the loops.
-            for cc in 0..N {
-                for r in 0..=cc {
-                    mass[(r, cc)] += g.g00 * (jo[0][r] * jo[0][cc] + jo[1][r] * jo[1][cc])
-                        + (z[r] * a[cc] + a[r] * z[cc])
-                        + (t[r] * s0[cc] + s0[r] * t[cc]);
+            if MASS {
+                // ū = ∫ u dm, ∫ |u|² dm; t = J_oᵀ n, p = J_oᵀ ū; z = p + Sᵀ g1 + ½ ∫|u|² a, so
+                // ∫ Jᵀ J dm = g00 J_oᵀ J_o + z aᵀ + a zᵀ + t (Sᵀg0)ᵀ + (Sᵀg0) tᵀ + Sᵀ Φ S.
+                let ubar = [n[0] * g.g01 - e[0] * g0d, n[1] * g.g01 - e[1] * g0d];
+                let uu_half = (g.g11 + dgd) * half;
+                let mut z = [T::zero(); N];
+                let mut t = [T::zero(); N];
+                let mut h = [[T::zero(); N]; 2]; // g00 J_o
+                for r in 0..base {
+                    t[r] = jo[0][r] * n[0] + jo[1][r] * n[1];
+                    z[r] = jo[0][r] * ubar[0] + jo[1][r] * ubar[1] + uu_half * a[r];
+                    h[0][r] = g.g00 * jo[0][r];
+                    h[1][r] = g.g00 * jo[1][r];
                 }
-            }
-            for kc in 0..M {
-                for kr in 0..=kc {
-                    mass[(base + kr, base + kc)] += g.gmm[(kr, kc)];
+                // Columns before δᵢ: g00 J_oᵀ J_o + z aᵀ + a zᵀ (Sᵀg0 is zero there).
+                for cc in 0..base {
+                    for r in 0..=cc {
+                        let za = z[r] * a[cc] + a[r] * z[cc];
+                        mass[(r, cc)] += if i == 0 {
+                            za
+                        } else {
+                            h[0][r] * jo[0][cc] + h[1][r] * jo[1][cc] + za
+                        };
+                    }
+                }
+                // δᵢ's columns: a zᵀ + t g0ᵀ above δᵢ (aᵢ and t vanish on δᵢ), Φ on it.
+                for j in 0..M {
+                    let cc = base + j;
+                    let zc = g.g1[j];
+                    for r in 0..base {
+                        mass[(r, cc)] += a[r] * zc + t[r] * g.g0[j];
+                    }
+                    for k in 0..=j {
+                        mass[(base + k, cc)] += g.gmm[(k, j)];
+                    }
                 }
             }
 
-            // ν(x) = ν_o − α̇² (x e + w n) − 2 α̇ ẇ e; c = J_oᵀ ∫ν dm + a ∫uᵀν dm + Sᵀ ∫φ nᵀν dm.
-            let en0 = e[0] * nuo[0] + e[1] * nuo[1];
-            let nn0 = n[0] * nuo[0] + n[1] * nuo[1];
-            let nubar = [
-                g.g00 * nuo[0] - w2 * (g.g01 * e[0] + g0d * n[0]) - two * alpha_dot * g0dd * e[0],
-                g.g00 * nuo[1] - w2 * (g.g01 * e[1] + g0d * n[1]) - two * alpha_dot * g0dd * e[1],
-            ];
-            let unu = g.g01 * nn0 - g0d * en0 + two * alpha_dot * ddgd;
-            for &r in cols {
-                coriolis[r] += jo[0][r] * nubar[0] + jo[1][r] * nubar[1] + a[r] * unu;
-            }
-            for j in 0..M {
-                coriolis[base + j] += g.g0[j] * nn0 - w2 * gd[j];
+            if VEL {
+                // ν(x) = ν_o − α̇² (x e + w n) − 2 α̇ ẇ e; c = J_oᵀ ∫ν dm + a ∫uᵀν dm + Sᵀ ∫φ nᵀν dm.
+                let en0 = e[0] * nuo[0] + e[1] * nuo[1];
+                let nn0 = n[0] * nuo[0] + n[1] * nuo[1];
+                let spin = two * alpha_dot * g0dd;
+                let nubar = [
+                    g.g00 * nuo[0] - w2 * (g.g01 * e[0] + g0d * n[0]) - spin * e[0],
+                    g.g00 * nuo[1] - w2 * (g.g01 * e[1] + g0d * n[1]) - spin * e[1],
+                ];
+                let unu = g.g01 * nn0 - g0d * en0 + two * alpha_dot * ddgd;
+                for r in 0..base {
+                    coriolis[r] += jo[0][r] * nubar[0] + jo[1][r] * nubar[1] + a[r] * unu;
+                }
+                for j in 0..M {
+                    coriolis[base + j] += g.g0[j] * nn0 - w2 * gd[j];
+                }
             }
 
             if i + 1 < L {
@@ -476,23 +552,52 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
                 }
                 for row in 0..2 {
                     let u_tip = n[row] * len - e[row] * w_tip;
-                    for &r in cols {
+                    for r in 0..base {
                         jo[row][r] += u_tip * a[r];
                     }
                     for j in 0..M {
-                        jo[row][base + j] += n[row] * md.phi_tip[j];
+                        jo[row][base + j] = n[row] * md.phi_tip[j];
                     }
-                    nuo[row] -=
-                        w2 * (e[row] * len + n[row] * w_tip) + two * alpha_dot * wd_tip * e[row];
+                    if VEL {
+                        nuo[row] -= w2 * (e[row] * len + n[row] * w_tip)
+                            + two * alpha_dot * wd_tip * e[row];
+                    }
                 }
             }
         }
+    }
+
+    /// M(q) in its upper triangle and the force vector c + d + k + g in `bias`: the one pass
+    /// shared by [`Plant::mass_and_bias`] and [`Plant::forward_dynamics`].
+    #[inline(always)]
+    fn upper_mass_and_bias(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> (SMatrix<T, N, N>, SVector<T, N>) {
+        let angles = self.angles::<true, true>(q, qd);
+        let mut mass = self.rotary_inertia;
+        let mut bias = SVector::<T, N>::zeros();
+        self.inertia_terms::<true, true>(q, qd, &angles, &mut mass, &mut bias);
+        let gravity = self.gravity_terms(q, &angles).1;
+        // D and K are zero on the joint coordinates.
+        for k in 0..L {
+            bias[k] += gravity[k];
+        }
+        for k in L..N {
+            bias[k] += self.damping[k] * qd[k] + self.stiffness[k] * q[k] + gravity[k];
+        }
+        (mass, bias)
+    }
+
+    /// Copies the upper triangle of `mass` onto the lower one (M exactly symmetric).
+    #[inline(always)]
+    fn mirror(mass: &mut SMatrix<T, N, N>) {
         for cc in 0..N {
             for r in 0..cc {
                 mass[(cc, r)] = mass[(r, cc)];
             }
         }
-        (mass, coriolis)
     }
 
     /// Position, Jacobian ∂x/∂q = (J_θ J_δ) and J̇ q̇ of the real (deformed) tip x = h(θ, δ).
@@ -578,46 +683,46 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
     }
 
     /// Gravity potential U_g(θ, δ), first order in δ (seed 001 eq. 5): zero with every link
-    /// horizontal and undeformed.
-    fn gravity_potential_and_force(&self, q: &SVector<T, N>) -> (T, SVector<T, N>) {
-        let g0 = self.params.gravity_m_s2;
+    /// horizontal and undeformed; and its gradient g(q). Needs `angles.rigid` and
+    /// `angles.slope_before`.
+    #[inline(always)]
+    fn gravity_terms(&self, q: &SVector<T, N>, angles: &Angles<T, L>) -> (T, SVector<T, N>) {
         let mut force = SVector::<T, N>::zeros();
         let mut energy = T::zero();
-        let mut angle = T::zero();
-        let mut slopes_before = T::zero(); // Q_<i = Σ_{k<i} φ'_k(ℓ)ᵀ δ_k
-                                           // Per link: E_i = R_i sin ᾱ_i + (P_i + R_i Q_<i) cos ᾱ_i, ᾱ_i the rigid angle.
+        // Per link: E_i = R_i sin ᾱ_i + (P_i + R_i Q_<i) cos ᾱ_i, ᾱ_i the rigid angle
+        // (R_i and P_i's coefficients are stored multiplied by g₀).
         let mut d_angle = [T::zero(); L]; // ∂E_i/∂ᾱ_i
-        let mut cos_angle = [T::zero(); L];
         for i in 0..L {
-            angle += q[i];
-            let (s, c) = angle.sin_cos();
-            let r = self.static_moment[i];
+            let (s, c) = angles.rigid[i];
+            let r = self.weight_moment[i];
             let mut p = T::zero();
-            let mut own_slope = T::zero();
             for j in 0..M {
-                let d = q[Self::delta_index(i, j)];
-                p += self.gravity_modal[i][j] * d;
-                own_slope += self.modes[i].dphi_tip[j] * d;
+                p += self.gravity_modal[i][j] * q[Self::delta_index(i, j)];
             }
-            energy += r * s + (p + r * slopes_before) * c;
-            d_angle[i] = r * c - (p + r * slopes_before) * s;
-            cos_angle[i] = c;
-            slopes_before += own_slope;
+            let level = p + r * angles.slope_before[i];
+            energy += r * s + level * c;
+            d_angle[i] = r * c - level * s;
         }
         // ∂U/∂θ_l = Σ_{i≥l} ∂E_i/∂ᾱ_i; ∂U/∂δ_kj = (v_kj + M_b,k φ_kj) cos ᾱ_k + φ'_kj Σ_{i>k} R_i cos ᾱ_i.
         let mut outer = T::zero();
         let mut moment_beyond = T::zero();
         for i in (0..L).rev() {
+            let c = angles.rigid[i].1;
             outer += d_angle[i];
-            force[i] = outer * g0;
+            force[i] = outer;
             for j in 0..M {
-                force[Self::delta_index(i, j)] = (self.gravity_modal[i][j] * cos_angle[i]
-                    + self.modes[i].dphi_tip[j] * moment_beyond)
-                    * g0;
+                force[Self::delta_index(i, j)] =
+                    self.gravity_modal[i][j] * c + self.modes[i].dphi_tip[j] * moment_beyond;
             }
-            moment_beyond += self.static_moment[i] * cos_angle[i];
+            moment_beyond += self.weight_moment[i] * c;
         }
-        (energy * g0, force)
+        (energy, force)
+    }
+
+    /// U_g and g at q, alone (the rigid angles only).
+    fn gravity_potential_and_force(&self, q: &SVector<T, N>) -> (T, SVector<T, N>) {
+        let angles = self.angles::<false, true>(q, &SVector::zeros());
+        self.gravity_terms(q, &angles)
     }
 
     /// The static configuration q_eq(θ) = (θ, −K⁻¹ g_δ(θ)) (seed 001 eq. 9): the deflection at
@@ -641,11 +746,21 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize> Plant<
     for FlexibleLinkArm<T, L, M, N>
 {
     fn mass_matrix(&self, q: &SVector<T, N>) -> SMatrix<T, N, N> {
-        self.inertia_terms(q, &SVector::zeros()).0
+        let qd = SVector::zeros();
+        let angles = self.angles::<true, false>(q, &qd);
+        let mut mass = self.rotary_inertia;
+        let mut unused = SVector::zeros();
+        self.inertia_terms::<true, false>(q, &qd, &angles, &mut mass, &mut unused);
+        Self::mirror(&mut mass);
+        mass
     }
 
     fn velocity_forces(&self, q: &SVector<T, N>, qd: &SVector<T, N>) -> SVector<T, N> {
-        self.inertia_terms(q, qd).1
+        let angles = self.angles::<true, false>(q, qd);
+        let mut unused = SMatrix::zeros();
+        let mut coriolis = SVector::zeros();
+        self.inertia_terms::<false, true>(q, qd, &angles, &mut unused, &mut coriolis);
+        coriolis
     }
 
     fn gravity_forces(&self, q: &SVector<T, N>) -> SVector<T, N> {
@@ -672,16 +787,34 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize> Plant<
         self.stiffness.component_mul(q).dot(q) * cst::<T>(0.5)
     }
 
+    /// One pass: M, c and g share the trigonometry (link 1's angle is also its rigid angle).
     fn mass_and_bias(
         &self,
         q: &SVector<T, N>,
         qd: &SVector<T, N>,
     ) -> (SMatrix<T, N, N>, SVector<T, N>) {
-        let (mass, coriolis) = self.inertia_terms(q, qd);
-        let bias = coriolis
-            + self.damping.component_mul(qd)
-            + self.stiffness.component_mul(q)
-            + self.gravity_potential_and_force(q).1;
+        let (mut mass, bias) = self.upper_mass_and_bias(q, qd);
+        Self::mirror(&mut mass);
         (mass, bias)
+    }
+
+    /// The same equations as the trait's default, evaluated without copies: the upper triangle
+    /// of M is built in place and factored in place (LDLᵀ, fused with the forward
+    /// substitution), B = (I_L 0)ᵀ applied by index.
+    fn forward_dynamics(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        u: &SVector<T, L>,
+    ) -> Result<SVector<T, N>, DynamicsError> {
+        let (mut mass, mut rhs) = self.upper_mass_and_bias(q, qd);
+        for k in 0..N {
+            rhs[k] = -rhs[k];
+        }
+        for k in 0..L {
+            rhs[k] += u[k];
+        }
+        ldlt::solve_upper_in_place(&mut mass, &mut rhs)?;
+        Ok(rhs)
     }
 }
