@@ -451,134 +451,167 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
         mass: &mut SMatrix<T, N, N>,
         coriolis: &mut SVector<T, N>,
     ) {
-        let two = cst::<T>(2.0);
-        let half = cst::<T>(0.5);
         // Jacobian (rows x, y) and velocity product of the origin of link i (tip of i − 1):
         // zero for link 1, non-zero only on columns before δᵢ afterwards.
-        let mut jo = [[T::zero(); N]; 2];
-        let mut nuo = [T::zero(); 2];
-        for i in 0..L {
-            let a = &self.angle_rows[i];
-            let g = &self.gram[i];
-            // δᵢ occupies columns base … base + M − 1; aᵢ and J_oᵢ are zero from base on.
-            let base = Self::delta_index(i, 0);
-            let (s, c) = angles.link[i];
-            let alpha_dot = angles.link_rate[i];
-            let (e, n) = ([c, s], [-s, c]);
-            let w2 = alpha_dot * alpha_dot;
-            // δ-weighted moments: Σ g0ⱼ δⱼ, Σ g0ⱼ δ̇ⱼ, Φ δ, δᵀ Φ δ, δ̇ᵀ Φ δ.
-            let mut g0d = T::zero();
-            let mut g0dd = T::zero();
-            let mut gd = [T::zero(); M];
+        let mut origin = ([[T::zero(); N]; 2], [T::zero(); 2]);
+        // Link 1 peeled off the loop: with i a constant in each inlined copy (and L = 2 leaving
+        // a one-trip loop), every block bound below is a constant and the loops unroll.
+        self.link_inertia_terms::<MASS, VEL>(0, q, qd, angles, &mut origin, mass, coriolis);
+        for i in 1..L {
+            self.link_inertia_terms::<MASS, VEL>(i, q, qd, angles, &mut origin, mass, coriolis);
+        }
+    }
+
+    /// Link i's share of [`inertia_terms`](Self::inertia_terms); `origin` holds the Jacobian
+    /// and velocity product of link i's origin on entry and of its tip on return.
+    #[allow(clippy::too_many_arguments)] // the one pass's shared state, kept in the caller
+    #[inline(always)]
+    fn link_inertia_terms<const MASS: bool, const VEL: bool>(
+        &self,
+        i: usize,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        angles: &Angles<T, L>,
+        origin: &mut ([[T; N]; 2], [T; 2]),
+        mass: &mut SMatrix<T, N, N>,
+        coriolis: &mut SVector<T, N>,
+    ) {
+        let two = cst::<T>(2.0);
+        let half = cst::<T>(0.5);
+        let (jo, nuo) = origin;
+        let a = &self.angle_rows[i];
+        let g = &self.gram[i];
+        // δᵢ occupies columns base … base + M − 1; aᵢ and J_oᵢ are zero from base on.
+        let base = Self::delta_index(i, 0);
+        let (s, c) = angles.link[i];
+        let alpha_dot = angles.link_rate[i];
+        let (e, n) = ([c, s], [-s, c]);
+        let w2 = alpha_dot * alpha_dot;
+        // δ-weighted moments: Σ g0ⱼ δⱼ, Σ g0ⱼ δ̇ⱼ, Φ δ, δᵀ Φ δ, δ̇ᵀ Φ δ.
+        let mut g0d = T::zero();
+        let mut g0dd = T::zero();
+        let mut gd = [T::zero(); M];
+        for j in 0..M {
+            g0d += g.g0[j] * q[base + j];
+            g0dd += g.g0[j] * qd[base + j];
+            for k in 0..M {
+                gd[j] += g.gmm[(j, k)] * q[base + k];
+            }
+        }
+        let mut dgd = T::zero();
+        let mut ddgd = T::zero();
+        for j in 0..M {
+            dgd += q[base + j] * gd[j];
+            ddgd += qd[base + j] * gd[j];
+        }
+
+        if MASS {
+            // ū = ∫ u dm, ∫ |u|² dm; t = J_oᵀ n, p = J_oᵀ ū; z = p + Sᵀ g1 + ½ ∫|u|² a, so
+            // ∫ Jᵀ J dm = g00 J_oᵀ J_o + z aᵀ + a zᵀ + t (Sᵀg0)ᵀ + (Sᵀg0) tᵀ + Sᵀ Φ S.
+            let ubar = [n[0] * g.g01 - e[0] * g0d, n[1] * g.g01 - e[1] * g0d];
+            let uu_half = (g.g11 + dgd) * half;
+            let mut z = [T::zero(); N];
+            let mut t = [T::zero(); N];
+            let mut h = [[T::zero(); N]; 2]; // g00 J_o
+            for r in 0..base {
+                t[r] = jo[0][r] * n[0] + jo[1][r] * n[1];
+                z[r] = jo[0][r] * ubar[0] + jo[1][r] * ubar[1] + uu_half * a[r];
+                h[0][r] = g.g00 * jo[0][r];
+                h[1][r] = g.g00 * jo[1][r];
+            }
+            // Columns before δᵢ: g00 J_oᵀ J_o + z aᵀ + a zᵀ (Sᵀg0 is zero there).
+            for cc in 0..base {
+                for r in 0..=cc {
+                    let za = z[r] * a[cc] + a[r] * z[cc];
+                    mass[(r, cc)] += if i == 0 {
+                        za
+                    } else {
+                        h[0][r] * jo[0][cc] + h[1][r] * jo[1][cc] + za
+                    };
+                }
+            }
+            // δᵢ's columns: a zᵀ + t g0ᵀ above δᵢ (aᵢ and t vanish on δᵢ), Φ on it.
             for j in 0..M {
-                g0d += g.g0[j] * q[base + j];
-                g0dd += g.g0[j] * qd[base + j];
-                for k in 0..M {
-                    gd[j] += g.gmm[(j, k)] * q[base + k];
+                let cc = base + j;
+                let zc = g.g1[j];
+                for r in 0..base {
+                    mass[(r, cc)] += a[r] * zc + t[r] * g.g0[j];
+                }
+                for k in 0..=j {
+                    mass[(base + k, cc)] += g.gmm[(k, j)];
                 }
             }
-            let mut dgd = T::zero();
-            let mut ddgd = T::zero();
+        }
+
+        if VEL {
+            // ν(x) = ν_o − α̇² (x e + w n) − 2 α̇ ẇ e; c = J_oᵀ ∫ν dm + a ∫uᵀν dm + Sᵀ ∫φ nᵀν dm.
+            let en0 = e[0] * nuo[0] + e[1] * nuo[1];
+            let nn0 = n[0] * nuo[0] + n[1] * nuo[1];
+            let spin = two * alpha_dot * g0dd;
+            let nubar = [
+                g.g00 * nuo[0] - w2 * (g.g01 * e[0] + g0d * n[0]) - spin * e[0],
+                g.g00 * nuo[1] - w2 * (g.g01 * e[1] + g0d * n[1]) - spin * e[1],
+            ];
+            let unu = g.g01 * nn0 - g0d * en0 + two * alpha_dot * ddgd;
+            for r in 0..base {
+                coriolis[r] += jo[0][r] * nubar[0] + jo[1][r] * nubar[1] + a[r] * unu;
+            }
             for j in 0..M {
-                dgd += q[base + j] * gd[j];
-                ddgd += qd[base + j] * gd[j];
+                coriolis[base + j] += g.g0[j] * nn0 - w2 * gd[j];
             }
+        }
 
-            if MASS {
-                // ū = ∫ u dm, ∫ |u|² dm; t = J_oᵀ n, p = J_oᵀ ū; z = p + Sᵀ g1 + ½ ∫|u|² a, so
-                // ∫ Jᵀ J dm = g00 J_oᵀ J_o + z aᵀ + a zᵀ + t (Sᵀg0)ᵀ + (Sᵀg0) tᵀ + Sᵀ Φ S.
-                let ubar = [n[0] * g.g01 - e[0] * g0d, n[1] * g.g01 - e[1] * g0d];
-                let uu_half = (g.g11 + dgd) * half;
-                let mut z = [T::zero(); N];
-                let mut t = [T::zero(); N];
-                let mut h = [[T::zero(); N]; 2]; // g00 J_o
+        if i + 1 < L {
+            // The tip: J = J_o + u(ℓ) aᵀ + n φ(ℓ)ᵀ S, ν = ν_o − α̇² (ℓ e + w(ℓ) n) − 2 α̇ ẇ(ℓ) e.
+            let len = self.params.links[i].length_m;
+            let md = &self.modes[i];
+            let mut w_tip = T::zero();
+            let mut wd_tip = T::zero();
+            for j in 0..M {
+                w_tip += md.phi_tip[j] * q[base + j];
+                wd_tip += md.phi_tip[j] * qd[base + j];
+            }
+            for row in 0..2 {
+                let u_tip = n[row] * len - e[row] * w_tip;
                 for r in 0..base {
-                    t[r] = jo[0][r] * n[0] + jo[1][r] * n[1];
-                    z[r] = jo[0][r] * ubar[0] + jo[1][r] * ubar[1] + uu_half * a[r];
-                    h[0][r] = g.g00 * jo[0][r];
-                    h[1][r] = g.g00 * jo[1][r];
-                }
-                // Columns before δᵢ: g00 J_oᵀ J_o + z aᵀ + a zᵀ (Sᵀg0 is zero there).
-                for cc in 0..base {
-                    for r in 0..=cc {
-                        let za = z[r] * a[cc] + a[r] * z[cc];
-                        mass[(r, cc)] += if i == 0 {
-                            za
-                        } else {
-                            h[0][r] * jo[0][cc] + h[1][r] * jo[1][cc] + za
-                        };
-                    }
-                }
-                // δᵢ's columns: a zᵀ + t g0ᵀ above δᵢ (aᵢ and t vanish on δᵢ), Φ on it.
-                for j in 0..M {
-                    let cc = base + j;
-                    let zc = g.g1[j];
-                    for r in 0..base {
-                        mass[(r, cc)] += a[r] * zc + t[r] * g.g0[j];
-                    }
-                    for k in 0..=j {
-                        mass[(base + k, cc)] += g.gmm[(k, j)];
-                    }
-                }
-            }
-
-            if VEL {
-                // ν(x) = ν_o − α̇² (x e + w n) − 2 α̇ ẇ e; c = J_oᵀ ∫ν dm + a ∫uᵀν dm + Sᵀ ∫φ nᵀν dm.
-                let en0 = e[0] * nuo[0] + e[1] * nuo[1];
-                let nn0 = n[0] * nuo[0] + n[1] * nuo[1];
-                let spin = two * alpha_dot * g0dd;
-                let nubar = [
-                    g.g00 * nuo[0] - w2 * (g.g01 * e[0] + g0d * n[0]) - spin * e[0],
-                    g.g00 * nuo[1] - w2 * (g.g01 * e[1] + g0d * n[1]) - spin * e[1],
-                ];
-                let unu = g.g01 * nn0 - g0d * en0 + two * alpha_dot * ddgd;
-                for r in 0..base {
-                    coriolis[r] += jo[0][r] * nubar[0] + jo[1][r] * nubar[1] + a[r] * unu;
+                    jo[row][r] += u_tip * a[r];
                 }
                 for j in 0..M {
-                    coriolis[base + j] += g.g0[j] * nn0 - w2 * gd[j];
+                    jo[row][base + j] = n[row] * md.phi_tip[j];
                 }
-            }
-
-            if i + 1 < L {
-                // The tip: J = J_o + u(ℓ) aᵀ + n φ(ℓ)ᵀ S, ν = ν_o − α̇² (ℓ e + w(ℓ) n) − 2 α̇ ẇ(ℓ) e.
-                let len = self.params.links[i].length_m;
-                let md = &self.modes[i];
-                let mut w_tip = T::zero();
-                let mut wd_tip = T::zero();
-                for j in 0..M {
-                    w_tip += md.phi_tip[j] * q[base + j];
-                    wd_tip += md.phi_tip[j] * qd[base + j];
-                }
-                for row in 0..2 {
-                    let u_tip = n[row] * len - e[row] * w_tip;
-                    for r in 0..base {
-                        jo[row][r] += u_tip * a[r];
-                    }
-                    for j in 0..M {
-                        jo[row][base + j] = n[row] * md.phi_tip[j];
-                    }
-                    if VEL {
-                        nuo[row] -= w2 * (e[row] * len + n[row] * w_tip)
-                            + two * alpha_dot * wd_tip * e[row];
-                    }
+                if VEL {
+                    nuo[row] -=
+                        w2 * (e[row] * len + n[row] * w_tip) + two * alpha_dot * wd_tip * e[row];
                 }
             }
         }
     }
 
-    /// M(q) in its upper triangle and the force vector c + d + k + g in `bias`: the one pass
-    /// shared by [`Plant::mass_and_bias`] and [`Plant::forward_dynamics`].
+    /// Adds the constant rotor inertias to the upper triangle of `mass` (after the link terms
+    /// rather than starting from them: no 6 × 6 copy).
+    #[inline(always)]
+    fn add_rotary_inertia(&self, mass: &mut SMatrix<T, N, N>) {
+        for cc in 0..N {
+            for r in 0..=cc {
+                mass[(r, cc)] += self.rotary_inertia[(r, cc)];
+            }
+        }
+    }
+
+    /// M(q) in the upper triangle of `mass` and the force vector c + d + k + g in `bias`, both
+    /// zero on entry: the one pass shared by [`Plant::mass_and_bias`] and
+    /// [`Plant::forward_dynamics`], writing into the caller's storage (no copies on return).
     #[inline(always)]
     fn upper_mass_and_bias(
         &self,
         q: &SVector<T, N>,
         qd: &SVector<T, N>,
-    ) -> (SMatrix<T, N, N>, SVector<T, N>) {
+        mass: &mut SMatrix<T, N, N>,
+        bias: &mut SVector<T, N>,
+    ) {
         let angles = self.angles::<true, true>(q, qd);
-        let mut mass = self.rotary_inertia;
-        let mut bias = SVector::<T, N>::zeros();
-        self.inertia_terms::<true, true>(q, qd, &angles, &mut mass, &mut bias);
+        self.inertia_terms::<true, true>(q, qd, &angles, mass, bias);
+        self.add_rotary_inertia(mass);
         let gravity = self.gravity_terms(q, &angles).1;
         // D and K are zero on the joint coordinates.
         for k in 0..L {
@@ -587,7 +620,6 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
         for k in L..N {
             bias[k] += self.damping[k] * qd[k] + self.stiffness[k] * q[k] + gravity[k];
         }
-        (mass, bias)
     }
 
     /// Copies the upper triangle of `mass` onto the lower one (M exactly symmetric).
@@ -748,9 +780,10 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize> Plant<
     fn mass_matrix(&self, q: &SVector<T, N>) -> SMatrix<T, N, N> {
         let qd = SVector::zeros();
         let angles = self.angles::<true, false>(q, &qd);
-        let mut mass = self.rotary_inertia;
+        let mut mass = SMatrix::zeros();
         let mut unused = SVector::zeros();
         self.inertia_terms::<true, false>(q, &qd, &angles, &mut mass, &mut unused);
+        self.add_rotary_inertia(&mut mass);
         Self::mirror(&mut mass);
         mass
     }
@@ -793,7 +826,9 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize> Plant<
         q: &SVector<T, N>,
         qd: &SVector<T, N>,
     ) -> (SMatrix<T, N, N>, SVector<T, N>) {
-        let (mut mass, bias) = self.upper_mass_and_bias(q, qd);
+        let mut mass = SMatrix::zeros();
+        let mut bias = SVector::zeros();
+        self.upper_mass_and_bias(q, qd, &mut mass, &mut bias);
         Self::mirror(&mut mass);
         (mass, bias)
     }
@@ -807,7 +842,9 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize> Plant<
         qd: &SVector<T, N>,
         u: &SVector<T, L>,
     ) -> Result<SVector<T, N>, DynamicsError> {
-        let (mut mass, mut rhs) = self.upper_mass_and_bias(q, qd);
+        let mut mass = SMatrix::zeros();
+        let mut rhs = SVector::zeros();
+        self.upper_mass_and_bias(q, qd, &mut mass, &mut rhs);
         for k in 0..N {
             rhs[k] = -rhs[k];
         }
