@@ -48,7 +48,7 @@
 use crate::{ControlLaw, Output, TorqueLimits};
 use flex_dyn::models::flexible_link::FlexibleLinkArm;
 use flex_dyn::{ParamError, Plant};
-use nalgebra::{RealField, SVector, Vector2};
+use nalgebra::{Matrix2, RealField, SVector, Vector2};
 
 /// Desired tip position and its first two derivatives at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -169,9 +169,103 @@ pub fn vector_saturation<T: RealField + Copy>(
 #[derive(Debug, Clone, PartialEq)]
 pub struct CheongChungYoum<T: RealField + Copy, const M: usize, const N: usize, R> {
     arm: FlexibleLinkArm<T, 2, M, N>,
+    rigid: RigidArm<T>,
     gains: CartesianGains<T>,
     reference: R,
     limits: TorqueLimits<T, 2>,
+}
+
+/// The model's rigid arm (flexible coordinates at zero), reduced at construction to the
+/// constants eq. 4–6 need, so that an update evaluates x₀, J_θ, J̇_θ, M_rr and C_rr from two
+/// `sin_cos` instead of three tip kinematics and three N × N inertia evaluations.
+///
+/// With δ = 0 every link is straight, so the rigid tip is x₀ = ℓ₁ e(θ₁) + ℓ₂ e(θ₁ + θ₂),
+/// e(α) = (cos α, sin α), exactly what the model's tip kinematics give there. The planar arm's
+/// kinetic energy does not depend on θ₁, and each link's mass moments enter it through
+/// cos θ₂ and sin θ₂ of the relative angle, so the model's rigid block is
+/// M_rr(θ₂) = A + B cos θ₂ + S sin θ₂ (S vanishes for links whose mass lies on their axis);
+/// A, B, S are read from the model's mass matrix at θ₂ = 0, π/2 and π. Its Christoffel
+/// forces are then c(θ, θ̇) = θ̇₂ M′ θ̇ − ½ (θ̇ᵀ M′ θ̇) e₂ with M′ = dM_rr/dθ₂.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct RigidArm<T: RealField + Copy> {
+    lengths_m: [T; 2],
+    mass_const: Matrix2<T>,
+    mass_cos: Matrix2<T>,
+    mass_sin: Matrix2<T>,
+}
+
+/// The rigid-arm quantities of one update.
+struct RigidTerms<T: RealField + Copy> {
+    /// x₀ = h(θ, 0).
+    position: Vector2<T>,
+    /// J_θ.
+    jacobian: Matrix2<T>,
+    /// (sin θ₂, cos θ₂).
+    relative: (T, T),
+    /// e(θ₁), e(θ₁ + θ₂) as (cos, sin).
+    directions: [Vector2<T>; 2],
+}
+
+impl<T: RealField + Copy> RigidArm<T> {
+    fn of<const M: usize, const N: usize>(arm: &FlexibleLinkArm<T, 2, M, N>) -> Self {
+        let block = |theta2: T| {
+            let mut q = SVector::<T, N>::zeros();
+            q[1] = theta2;
+            arm.mass_matrix(&q).fixed_view::<2, 2>(0, 0).into_owned()
+        };
+        let (at_0, at_half, at_pi) = (block(T::zero()), block(T::frac_pi_2()), block(T::pi()));
+        let half = nalgebra::convert::<f64, T>(0.5);
+        let mass_const = (at_0 + at_pi) * half;
+        let mass_cos = (at_0 - at_pi) * half;
+        let links = &arm.params().links;
+        Self {
+            lengths_m: [links[0].length_m, links[1].length_m],
+            mass_const,
+            mass_cos,
+            mass_sin: at_half - mass_const,
+        }
+    }
+
+    /// x₀, J_θ and the angles at joint angles θ.
+    fn terms(&self, theta: &Vector2<T>) -> RigidTerms<T> {
+        let (s1, c1) = theta.x.sin_cos();
+        let (s12, c12) = (theta.x + theta.y).sin_cos();
+        let [l1, l2] = self.lengths_m;
+        let jacobian = Matrix2::new(-l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12);
+        RigidTerms {
+            position: Vector2::new(c1 * l1 + c12 * l2, s1 * l1 + s12 * l2),
+            jacobian,
+            // θ₂ = (θ₁ + θ₂) − θ₁ by the difference formulas: no third sin_cos.
+            relative: (s12 * c1 - c12 * s1, c12 * c1 + s12 * s1),
+            directions: [Vector2::new(c1, s1), Vector2::new(c12, s12)],
+        }
+    }
+
+    /// J_θᵀ (Λ ẍ_d + Γ ẋ_d) = M_rr θ̈* + C_rr(θ, θ̇) θ̇*, θ̇* = J_θ⁻¹ ẋ_d,
+    /// θ̈* = J_θ⁻¹ (ẍ_d − J̇_θ θ̇*) (eq. 4's Λ and Γ multiplied out, so that only J_θ is
+    /// inverted). C_rr(θ, θ̇) y and J̇_θ(θ̇) y are the symmetric bilinear forms of c(θ, θ̇) and
+    /// J̇_θ θ̇: B(a, y) = ½ M′ (a₂ y + y₂ a) − ½ (aᵀ M′ y) e₂ and
+    /// −ℓ₁ a₁ y₁ e(θ₁) − ℓ₂ (a₁ + a₂)(y₁ + y₂) e(θ₁ + θ₂). None when J_θ is singular.
+    fn feedforward(
+        &self,
+        k: &RigidTerms<T>,
+        theta_rate: &Vector2<T>,
+        r: &CartesianReference<T>,
+    ) -> Option<Vector2<T>> {
+        let inv = k.jacobian.try_inverse()?;
+        let half = nalgebra::convert::<f64, T>(0.5);
+        let (a, [l1, l2]) = (theta_rate, self.lengths_m);
+        let y = inv * r.velocity_m_s;
+        let jdot_y = k.directions[0] * (-l1 * a.x * y.x)
+            - k.directions[1] * (l2 * (a.x + a.y) * (y.x + y.y));
+        let acc = inv * (r.acceleration_m_s2 - jdot_y);
+        let (s2, c2) = k.relative;
+        let mass = self.mass_const + self.mass_cos * c2 + self.mass_sin * s2;
+        let dmass = self.mass_sin * c2 - self.mass_cos * s2;
+        let c_rr = (dmass * (y * a.y + a * y.y)) * half
+            - Vector2::new(T::zero(), a.dot(&(dmass * y)) * half);
+        Some(mass * acc + c_rr)
+    }
 }
 
 fn check_gain<T: RealField + Copy>(field: &'static str, v: &Vector2<T>) -> Result<(), ParamError> {
@@ -212,6 +306,7 @@ impl<T: RealField + Copy, const M: usize, const N: usize, R: CartesianPath<T>>
             });
         }
         Ok(Self {
+            rigid: RigidArm::of(&arm),
             arm,
             gains,
             reference,
@@ -233,43 +328,6 @@ impl<T: RealField + Copy, const M: usize, const N: usize, R: CartesianPath<T>>
     pub fn arm(&self) -> &FlexibleLinkArm<T, 2, M, N> {
         &self.arm
     }
-
-    /// (θ, 0) and (θ̇, 0) as generalized coordinates.
-    fn rigid(theta: &Vector2<T>) -> SVector<T, N> {
-        SVector::from_fn(|k, _| if k < 2 { theta[k] } else { T::zero() })
-    }
-
-    /// J_θᵀ (Λ ẍ_d + Γ ẋ_d) = M_rr θ̈* + C_rr(θ, θ̇) θ̇* with θ̇* = J_θ⁻¹ ẋ_d and
-    /// θ̈* = J_θ⁻¹ (ẍ_d − J̇_θ θ̇*): eq. 4's Λ and Γ multiplied out, so that only J_θ (2 × 2) is
-    /// inverted. C_rr(θ, θ̇) y and J̇_θ(θ̇) y are the symmetric bilinear forms whose
-    /// quadratic forms the model provides (c(q, q̇) = C q̇ with Christoffel C, J̇ q̇), recovered
-    /// by polarization: B(a, y) = [Q(a + y) − Q(a − y)] / 4. None when J_θ is singular.
-    fn feedforward(
-        &self,
-        q0: &SVector<T, N>,
-        theta_rate: &Vector2<T>,
-        jac: &nalgebra::Matrix2<T>,
-        r: &CartesianReference<T>,
-    ) -> Option<Vector2<T>> {
-        let inv = jac.try_inverse()?;
-        let quarter = nalgebra::convert::<f64, T>(0.25);
-        let rate_star = inv * r.velocity_m_s;
-        let plus = Self::rigid(&(theta_rate + rate_star));
-        let minus = Self::rigid(&(theta_rate - rate_star));
-        let nu_plus = self.arm.rigid_tip_kinematics(q0, &plus).velocity_product;
-        let nu_minus = self.arm.rigid_tip_kinematics(q0, &minus).velocity_product;
-        let jdot_rate_star = (nu_plus - nu_minus) * quarter;
-        let acc_star = inv * (r.acceleration_m_s2 - jdot_rate_star);
-        let c_plus = self.arm.velocity_forces(q0, &plus);
-        let c_minus = self.arm.velocity_forces(q0, &minus);
-        let c_rr = (c_plus - c_minus).fixed_rows::<2>(0) * quarter;
-        let m_rr = self
-            .arm
-            .mass_matrix(q0)
-            .fixed_view::<2, 2>(0, 0)
-            .into_owned();
-        Some(m_rr * acc_star + c_rr)
-    }
 }
 
 impl<T: RealField + Copy, const M: usize, const N: usize, R: CartesianPath<T>> ControlLaw<T, 2>
@@ -282,11 +340,8 @@ impl<T: RealField + Copy, const M: usize, const N: usize, R: CartesianPath<T>> C
     fn initial_state(&self) {}
 
     fn update(&self, _state: &mut (), t: T, s: &Self::Sensors) -> Output<T, 2, Self::Terms> {
-        let q0 = Self::rigid(&s.theta_rad);
-        let kin = self
-            .arm
-            .rigid_tip_kinematics(&q0, &Self::rigid(&s.theta_rate_rad_s));
-        let jac = FlexibleLinkArm::<T, 2, M, N>::joint_columns(&kin.jacobian);
+        let kin = self.rigid.terms(&s.theta_rad);
+        let jac = kin.jacobian;
         let r = self.reference.sample(t);
         let e0 = r.position_m - kin.position;
         let e_tilde = s.tip_position_m - kin.position;
@@ -297,7 +352,7 @@ impl<T: RealField + Copy, const M: usize, const N: usize, R: CartesianPath<T>> C
         let proportional = jt * kp.component_mul(&e0);
         let saturation = jt * kp.component_mul(&sat);
         let derivative = jt * self.gains.kv_n_s_m.component_mul(&e0_dot);
-        let ff = self.feedforward(&q0, &s.theta_rate_rad_s, &jac, &r);
+        let ff = self.rigid.feedforward(&kin, &s.theta_rate_rad_s, &r);
         let feedforward = ff.unwrap_or_else(Vector2::zeros);
         self.limits.output(
             feedforward + proportional + saturation + derivative,
@@ -312,5 +367,75 @@ impl<T: RealField + Copy, const M: usize, const N: usize, R: CartesianPath<T>> C
                 feedforward_available: ff.is_some(),
             },
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use flex_dyn::models::flexible_link::{FlexibleArmParams, TwoLinkFlexibleArm};
+    use nalgebra::Vector6;
+
+    fn rigid(v: &Vector2<f64>) -> Vector6<f64> {
+        Vector6::new(v.x, v.y, 0.0, 0.0, 0.0, 0.0)
+    }
+
+    /// The reduced rigid arm against the model it was read from, at configurations away from
+    /// the three it was identified at: x₀, J_θ, M_rr and the polarized C_rr, J̇_θ bilinear
+    /// forms (the law's feedforward before this reduction), to round-off.
+    #[test]
+    #[allow(clippy::unwrap_used)]
+    fn rigid_arm_matches_the_model() {
+        let mut p = FlexibleArmParams::de_luca_siciliano();
+        p.gravity_m_s2 = 0.0;
+        let arm = TwoLinkFlexibleArm::<f64>::new(p).unwrap();
+        let r = RigidArm::of(&arm);
+        for (k, (t1, t2, w1, w2, y1, y2)) in [
+            (0.3, 1.2, 0.7, -1.1, 0.4, 0.9),
+            (-2.0, -0.4, -0.2, 2.5, -1.3, 0.2),
+            (1.1, 2.9, 1.7, 0.3, 0.6, -0.8),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let (theta, a, y) = (
+                Vector2::new(t1, t2),
+                Vector2::new(w1, w2),
+                Vector2::new(y1, y2),
+            );
+            let kin = r.terms(&theta);
+            let model = arm.rigid_tip_kinematics(&rigid(&theta), &Vector6::zeros());
+            assert!((kin.position - model.position).norm() < 1e-15, "x₀ at {k}");
+            let jac = FlexibleLinkArm::<f64, 2, 2, 6>::joint_columns(&model.jacobian);
+            assert!((kin.jacobian - jac).norm() < 1e-15, "J_θ at {k}");
+
+            let (s2, c2) = kin.relative;
+            let mass = r.mass_const + r.mass_cos * c2 + r.mass_sin * s2;
+            let m_rr = arm
+                .mass_matrix(&rigid(&theta))
+                .fixed_view::<2, 2>(0, 0)
+                .into_owned();
+            assert!((mass - m_rr).norm() < 1e-12 * m_rr.norm(), "M_rr at {k}");
+
+            // The old polarized forms, and the reduced feedforward built from them.
+            let q0 = rigid(&theta);
+            let polar = |f: &dyn Fn(&Vector6<f64>) -> Vector2<f64>| {
+                (f(&rigid(&(a + y))) - f(&rigid(&(a - y)))) * 0.25
+            };
+            let c_rr = polar(&|v| arm.velocity_forces(&q0, v).fixed_rows::<2>(0).into_owned());
+            let jdot = polar(&|v| arm.rigid_tip_kinematics(&q0, v).velocity_product);
+            let reference = CartesianReference {
+                position_m: Vector2::zeros(),
+                velocity_m_s: kin.jacobian * y,
+                acceleration_m_s2: Vector2::new(0.8, -0.5),
+            };
+            let inv = jac.try_inverse().unwrap();
+            let expected = m_rr * (inv * (reference.acceleration_m_s2 - jdot)) + c_rr;
+            let got = r.feedforward(&kin, &a, &reference).unwrap();
+            assert!(
+                (got - expected).norm() < 1e-12 * expected.norm(),
+                "feedforward at {k}: {got} vs {expected}"
+            );
+        }
     }
 }
