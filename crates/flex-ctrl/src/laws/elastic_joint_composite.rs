@@ -30,8 +30,10 @@
 //! `q⁽³⁾` come from the controller's own model of the link rows (eq. 3, 11): `q̈ = D⁻¹(−C q̇ −
 //! g − z)` and `q⁽³⁾` its central difference along `(q̇, q̈, ż)`. Central differences of the
 //! three values give `Ḣ₀` and `Ḧ₀` with `O(h²)` error. This is bounded, constant work
-//! (three manifold and three acceleration evaluations, each one `LINKS × LINKS` Cholesky) and
-//! needs no stored history, so it adds no delay.
+//! (three manifold and three acceleration evaluations, each one `LINKS × LINKS` Cholesky, on
+//! five evaluations of the link terms `D`, `C q̇ + g`: `u₀`, `H₀` and `q̈` at the measured
+//! state share one, and `u₀`, `H₀` at `t ± h` one each) and needs no stored history, so it
+//! adds no delay.
 //!
 //! **Anti-windup** (PID only): conditional integration. Joint `i`'s integrator holds while its
 //! command is clipped by the torque limit and `e_i` would drive it further into the limit.
@@ -45,7 +47,7 @@
 //! [`FastGains`] builds either.
 
 use crate::law::{ControlLaw, Output, TorqueLimits};
-use crate::trajectory::Trajectory;
+use crate::trajectory::{Sample, Trajectory};
 use flex_dyn::models::elastic_joint::{ElasticJointRobot, RigidLinks};
 use flex_dyn::validate::{non_negative_axes, positive, positive_axes, Field};
 use flex_dyn::ParamError;
@@ -235,30 +237,27 @@ impl<T: RealField + Copy, R: RigidLinks<T, LINKS>, const LINKS: usize>
         qd: &SVector<T, LINKS>,
         z: &SVector<T, LINKS>,
     ) -> SVector<T, LINKS> {
-        let (d, bias) = self.links.link_mass_and_bias(q, qd);
-        Cholesky::new(d)
+        Self::accel_from(&self.links.link_mass_and_bias(q, qd), z)
+    }
+
+    /// `q̈ = D⁻¹(−C q̇ − g − z)` from `(D, C q̇ + g)` evaluated once by the caller.
+    fn accel_from(
+        (d, bias): &(SMatrix<T, LINKS, LINKS>, SVector<T, LINKS>),
+        z: &SVector<T, LINKS>,
+    ) -> SVector<T, LINKS> {
+        Cholesky::new(*d)
             .map(|f| f.solve(&(-bias - z)))
             .unwrap_or_else(SVector::zeros)
     }
 
-    /// `D(q) + J` and `C q̇ + g` of the rigid model (eq. 15–17).
-    fn rigid_terms(
-        &self,
-        q: &SVector<T, LINKS>,
-        qd: &SVector<T, LINKS>,
-    ) -> (SMatrix<T, LINKS, LINKS>, SVector<T, LINKS>) {
-        let (d, bias) = self.links.link_mass_and_bias(q, qd);
-        (d + SMatrix::from_diagonal(&self.motor_inertia_kg_m2), bias)
-    }
-
-    /// `H₀ = J q̈_r − u₀`, `q̈_r = (D + J)⁻¹(u₀ − C q̇ − g)`: eq. 37 (and 65, 80).
+    /// `H₀ = J q̈_r − u₀`, `q̈_r = (D + J)⁻¹(u₀ − C q̇ − g)`: eq. 37 (and 65, 80), from the
+    /// link terms `(D, C q̇ + g)` at the point (shared with `u₀` and `q̈`).
     fn manifold(
         &self,
-        q: &SVector<T, LINKS>,
-        qd: &SVector<T, LINKS>,
+        (d, bias): &(SMatrix<T, LINKS, LINKS>, SVector<T, LINKS>),
         u0: &SVector<T, LINKS>,
     ) -> SVector<T, LINKS> {
-        let (mt, bias) = self.rigid_terms(q, qd);
+        let mt = d + SMatrix::from_diagonal(&self.motor_inertia_kg_m2);
         let rigid_accel = Cholesky::new(mt)
             .map(|f| f.solve(&(u0 - bias)))
             .unwrap_or_else(SVector::zeros);
@@ -382,21 +381,23 @@ where
         &self.limits
     }
 
-    /// `u₀` at time `t_s` for the link state `(q, q̇)` and integrator value `integral`.
+    /// `u₀` for the reference sample `r`, the link state `(q, q̇)` with its link terms
+    /// `links = (D(q), C q̇ + g)` and the integrator value `integral`.
     fn rigid_command(
         &self,
-        t_s: T,
+        r: &Sample<T, LINKS>,
         q: &SVector<T, LINKS>,
         qd: &SVector<T, LINKS>,
+        links: &(SMatrix<T, LINKS, LINKS>, SVector<T, LINKS>),
         integral: &SVector<T, LINKS>,
     ) -> SVector<T, LINKS> {
-        let r = self.reference.sample(t_s);
         let e = r.position() - q;
         let ed = r.velocity() - qd;
         match &self.rigid {
             RigidLaw::ComputedTorque { kp, kv } => {
                 let v = r.acceleration() + kv.component_mul(&ed) + kp.component_mul(&e);
-                let (mt, bias) = self.model.rigid_terms(q, qd);
+                let (d, bias) = links;
+                let mt = d + SMatrix::from_diagonal(&self.model.motor_inertia_kg_m2);
                 mt * v + bias
             }
             RigidLaw::Pid { kp, kv, ki } => {
@@ -439,8 +440,10 @@ where
         let r = self.reference.sample(t);
         let e = r.position() - q;
         let ed = r.velocity() - qd;
-        let u0 = self.rigid_command(t, &q, &qd, &integral);
-        let h0 = m.manifold(&q, &qd, &u0);
+        // D, C q̇ + g once per point: shared by u₀, H₀ and q̈ there.
+        let links = m.links.link_mass_and_bias(&q, &qd);
+        let u0 = self.rigid_command(&r, &q, &qd, &links, &integral);
+        let h0 = m.manifold(&links, &u0);
 
         let (corrective, fast, eta, eta_rate) =
             if self.parts.corrective || self.parts.fast.is_some() {
@@ -449,7 +452,7 @@ where
                 let half = T::one() / two;
                 let sixth = T::one() / (two + two + two);
                 // Link acceleration and jerk from the model's link rows, at the measured z, ż.
-                let qdd = m.link_acceleration(&q, &qd, &z);
+                let qdd = ControllerModel::<T, R, LINKS>::accel_from(&links, &z);
                 let qddd = (m.link_acceleration(&(q + qd * h), &(qd + qdd * h), &(z + zd * h))
                     - m.link_acceleration(&(q - qd * h), &(qd - qdd * h), &(z - zd * h)))
                     / (two * h);
@@ -458,8 +461,10 @@ where
                     let qs = q + qd * s + qdd * (half * s * s) + qddd * (sixth * s * s * s);
                     let qds = qd + qdd * s + qddd * (half * s * s);
                     let is = integral + e * s + ed * (half * s * s);
-                    let u0s = self.rigid_command(t + s, &qs, &qds, &is);
-                    m.manifold(&qs, &qds, &u0s)
+                    let links_s = m.links.link_mass_and_bias(&qs, &qds);
+                    let u0s =
+                        self.rigid_command(&self.reference.sample(t + s), &qs, &qds, &links_s, &is);
+                    m.manifold(&links_s, &u0s)
                 };
                 let ahead = h0_at(h);
                 let behind = h0_at(-h);
