@@ -89,6 +89,19 @@ use crate::validate::{error, positive};
 use flex_dyn::ParamError;
 use nalgebra::{RealField, Vector1};
 
+/// `x`, or zero when `|x| < 10⁻³⁰`. With the tip at rest the rate filter decays
+/// geometrically and, in f64, gets stuck on a subnormal value (`τ x / (τ + h)` rounds back to
+/// `x` there), on which every later update's arithmetic runs many times slower on x86. A rate
+/// of 10⁻³⁰ rad/s is far below any sensor's resolution and the round-off of the command, and
+/// is a normal number in f32 and f64, so flushing below it changes nothing but the timing.
+fn flush_tiny<T: RealField + Copy>(x: T) -> T {
+    if x.abs() < c::<T>(1e-30) {
+        T::zero()
+    } else {
+        x
+    }
+}
+
 fn c<T: RealField + Copy>(x: f64) -> T {
     nalgebra::convert::<f64, T>(x)
 }
@@ -326,8 +339,9 @@ impl<T: RealField + Copy> ControlLaw<T, 1> for FeliuNestedLoops<T> {
             state.primed = true;
         }
         let tau_f = d.tip_rate_filter_s;
-        state.tip_rate_rad_s =
-            (tau_f * state.tip_rate_rad_s + (y - state.prev_tip_angle_rad)) / (tau_f + h);
+        state.tip_rate_rad_s = flush_tiny(
+            (tau_f * state.tip_rate_rad_s + (y - state.prev_tip_angle_rad)) / (tau_f + h),
+        );
         state.prev_tip_angle_rad = y;
         let r = state.reference_rad;
         let command = r + g.outer_kp * (r - y) - g.outer_kd_s * state.tip_rate_rad_s;
