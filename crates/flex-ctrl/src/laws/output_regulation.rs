@@ -144,7 +144,11 @@ impl<T: RealField + Copy> RegulatorModel<T> {
     /// gain of the inversion law (eq. 34) and the gain modulation of the mixed law (eq. 40).
     /// Infinite at `|δ| = acos(b/c)`.
     pub fn beta(&self, delta: T) -> T {
-        let cd = delta.cos();
+        self.beta_from_cos(delta.cos())
+    }
+
+    /// [`beta`](Self::beta) from `cos δ` (shared with `α` or `γ` at the same angle).
+    fn beta_from_cos(&self, cd: T) -> T {
         cst::<T>(2.0) * (self.a * self.b - self.b * self.b - self.c * self.c * cd * cd)
             / (self.b - self.c * cd)
     }
@@ -152,12 +156,16 @@ impl<T: RealField + Copy> RegulatorModel<T> {
     /// `α(x)` of eq. 34 (with `d₁θ̇` for the printed `d₁θ̈`):
     /// `−c(δ̇² + 2θ̇δ̇) sin δ + d₁θ̇ + (a − 2b)(cθ̇² sin δ + kδ + d₂δ̇) / (b − c cos δ)`.
     pub fn alpha(&self, s: &ArmSensors<T>) -> T {
+        self.alpha_from(s, s.deflection_rad.sin_cos())
+    }
+
+    /// [`alpha`](Self::alpha) from `(sin δ, cos δ)` of the measured deflection.
+    fn alpha_from(&self, s: &ArmSensors<T>, (sd, cd): (T, T)) -> T {
         let (th_d, de, de_d) = (
             s.joint_rate_rad_per_s,
             s.deflection_rad,
             s.deflection_rate_rad_per_s,
         );
-        let (sd, cd) = de.sin_cos();
         let two = cst::<T>(2.0);
         -self.c * (de_d * de_d + two * th_d * de_d) * sd
             + self.d1 * th_d
@@ -168,7 +176,11 @@ impl<T: RealField + Copy> RegulatorModel<T> {
     /// Feedforward `γ(Y_d)` of eq. 32: row 1 of eq. 19 along the reference,
     /// `(a + 2c cos δ_d) ÿ_d + (b − a/2) δ̈_d − 2c ẏ_d δ̇_d sin δ_d + d₁(ẏ_d − δ̇_d/2)`.
     pub fn feedforward(&self, r: &ReferenceState<T>) -> T {
-        let (sd, cd) = r.deflection_rad.sin_cos();
+        self.feedforward_from(r, r.deflection_rad.sin_cos())
+    }
+
+    /// [`feedforward`](Self::feedforward) from `(sin δ_d, cos δ_d)`.
+    fn feedforward_from(&self, r: &ReferenceState<T>, (sd, cd): (T, T)) -> T {
         let two = cst::<T>(2.0);
         let half = cst::<T>(0.5);
         (self.a + two * self.c * cd) * r.output_accel_rad_per_s2
@@ -522,12 +534,67 @@ fn add_product<T: RealField + Copy>(
 /// coefficient identities, done once at configuration time. Terms of order ≥ 4 are dropped,
 /// as in the paper.
 ///
-/// Evaluation does a fixed 3 × (6 + 56) multiply-adds.
+/// **Evaluation.** No cubic term contains `y_d` itself (the `p_0jk` vanish, seed 002 §3.2:
+/// every factor of `N₃` has derivative order ≥ 1, and `D` only raises orders), so the cubic
+/// forms run over the 35 monomials of `ẏ_d … y_d⁽⁵⁾`, nested as
+/// `Σᵢ y⁽ⁱ⁾ Σ_{j≥i} y⁽ʲ⁾ Σ_{k≥j} p_ijk y⁽ᵏ⁾` for `δ_d`, `δ̇_d`, `δ̈_d` together: a fixed
+/// 3 × (15 + 55) multiply-adds with short dependency chains.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReferenceDeformation<T> {
     p: [T; 6],
     /// `[δ₃, Dδ₃, D²δ₃]` coefficients over [`CUBIC_MONOMIALS`]; zero at first order.
     cubic: [[T; CUBIC_TERMS]; 3],
+    /// The same coefficients on the monomials without `y_d` (the last [`NESTED_TERMS`] of
+    /// [`CUBIC_MONOMIALS`]), the three forms side by side, for the nested evaluation.
+    nested: [[[T; 3]; NESTED_LANES]; NESTED_CHUNKS],
+}
+
+/// Cubic monomials `y_d⁽ⁱ⁾ y_d⁽ʲ⁾ y_d⁽ᵏ⁾` with `1 ≤ i ≤ j ≤ k ≤ 5`: the last 35 of
+/// [`CUBIC_MONOMIALS`], the only ones with non-zero coefficients.
+const NESTED_TERMS: usize = 35;
+const NESTED_START: usize = CUBIC_TERMS - NESTED_TERMS;
+
+/// `(i, j)`, `1 ≤ i ≤ j ≤ 5`, in lexicographic order: the products `y⁽ⁱ⁾ y⁽ʲ⁾` the nested
+/// monomials are formed from.
+const NESTED_PAIRS: [(u8, u8); 15] = nested_pairs();
+
+/// For each of the [`NESTED_TERMS`] monomials `(i, j, k)` (in [`CUBIC_MONOMIALS`] order): the
+/// index of `(i, j)` in [`NESTED_PAIRS`] and `k`.
+/// In chunks of [`NESTED_LANES`], the last one padded with `(0, 1)` (zero coefficients).
+const NESTED_FACTORS: [[(u8, u8); NESTED_LANES]; NESTED_CHUNKS] = nested_factors();
+
+/// Monomials summed side by side (independent partial sums).
+const NESTED_LANES: usize = 4;
+const NESTED_CHUNKS: usize = NESTED_TERMS.div_ceil(NESTED_LANES);
+
+const fn nested_pairs() -> [(u8, u8); 15] {
+    let mut out = [(0u8, 0u8); 15];
+    let (mut n, mut i) = (0, 1);
+    while i < 6 {
+        let mut j = i;
+        while j < 6 {
+            out[n] = (i as u8, j as u8);
+            n += 1;
+            j += 1;
+        }
+        i += 1;
+    }
+    out
+}
+
+const fn nested_factors() -> [[(u8, u8); NESTED_LANES]; NESTED_CHUNKS] {
+    let mut out = [[(0u8, 1u8); NESTED_LANES]; NESTED_CHUNKS];
+    let mut n = 0;
+    while n < NESTED_TERMS {
+        let (i, j, k) = CUBIC_MONOMIALS[NESTED_START + n];
+        let mut pair = 0;
+        while !(NESTED_PAIRS[pair].0 == i && NESTED_PAIRS[pair].1 == j) {
+            pair += 1;
+        }
+        out[n / NESTED_LANES][n % NESTED_LANES] = (pair as u8, k);
+        n += 1;
+    }
+    out
 }
 
 impl<T: RealField + Copy> ReferenceDeformation<T> {
@@ -548,10 +615,23 @@ impl<T: RealField + Copy> ReferenceDeformation<T> {
             }
             p[i] = rhs / model.k;
         }
-        Self {
-            p,
-            cubic: [[T::zero(); CUBIC_TERMS]; 3],
-        }
+        Self::with_cubic(p, [[T::zero(); CUBIC_TERMS]; 3])
+    }
+
+    fn with_cubic(p: [T; 6], cubic: [[T; CUBIC_TERMS]; 3]) -> Self {
+        let nested = core::array::from_fn(|chunk| {
+            core::array::from_fn(|lane| {
+                let n = chunk * NESTED_LANES + lane;
+                core::array::from_fn(|s| {
+                    if n < NESTED_TERMS {
+                        cubic[s][NESTED_START + n]
+                    } else {
+                        T::zero()
+                    }
+                })
+            })
+        });
+        Self { p, cubic, nested }
     }
 
     /// The first-order terms plus the cubic terms `p_ijk` of eq. 30, solved from eq. 31
@@ -594,10 +674,7 @@ impl<T: RealField + Copy> ReferenceDeformation<T> {
         }
         let d1 = d_cubic(&sum);
         let d2 = d_cubic(&d1);
-        Self {
-            p: l,
-            cubic: [sum, d1, d2],
-        }
+        Self::with_cubic(l, [sum, d1, d2])
     }
 
     /// `[p₀, p₁, p₂, p₃, p₄, p₅]` (s⁰ … s⁵).
@@ -620,9 +697,33 @@ impl<T: RealField + Copy> ReferenceDeformation<T> {
             for i in 0..(6 - shift) {
                 *out += self.p[i] * y(i + shift);
             }
-            for (n, &(i, j, k)) in CUBIC_MONOMIALS.iter().enumerate() {
-                *out += self.cubic[shift][n] * y(i as usize) * y(j as usize) * y(k as usize);
+        }
+        // Σ p_ijk y⁽ⁱ⁾ y⁽ʲ⁾ y⁽ᵏ⁾ over 1 ≤ i ≤ j ≤ k ≤ 5, each monomial formed once for the three
+        // forms, from the 15 products y⁽ⁱ⁾ y⁽ʲ⁾.
+        let yv: [T; 6] = core::array::from_fn(y);
+        let mut pairs = [T::zero(); 15];
+        for (p, &(i, j)) in pairs.iter_mut().zip(NESTED_PAIRS.iter()) {
+            *p = yv[i as usize] * yv[j as usize];
+        }
+        // Four partial sums per form (monomials taken four at a time) keep the add chains
+        // short; the padding entry has zero coefficients.
+        let mut partial = [[T::zero(); 3]; NESTED_LANES];
+        for (cs, fs) in self.nested.iter().zip(NESTED_FACTORS.iter()) {
+            for ((acc, c), &(pair, k)) in partial.iter_mut().zip(cs.iter()).zip(fs.iter()) {
+                let m = pairs[pair as usize] * yv[k as usize];
+                for (a, ci) in acc.iter_mut().zip(c.iter()) {
+                    *a += *ci * m;
+                }
             }
+        }
+        let mut cubic = [T::zero(); 3];
+        for acc in partial.iter() {
+            for (c, a) in cubic.iter_mut().zip(acc.iter()) {
+                *c += *a;
+            }
+        }
+        for (out, c) in d.iter_mut().zip(cubic.iter()) {
+            *out += *c;
         }
         ReferenceState {
             output_rad: y(0),
@@ -832,8 +933,10 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> ControlLaw<T, 1> for IndirectRegu
             .common
             .deformation
             .reference(&self.common.reference.sample(t));
-        let beta = m.beta(s.deflection_rad);
-        let ff = m.alpha(s) + beta * r.output_accel_rad_per_s2;
+        // One sin_cos of δ for α and β.
+        let trig = s.deflection_rad.sin_cos();
+        let beta = m.beta_from_cos(trig.1);
+        let ff = m.alpha_from(s, trig) + beta * r.output_accel_rad_per_s2;
         let fb = beta * (self.gain * (s.output_coordinates() - r.output_coordinates()))[0];
         self.common.output(r, s, ff, fb)
     }
@@ -925,8 +1028,10 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> ControlLaw<T, 1> for MixedRegulat
             .common
             .deformation
             .reference(&self.common.reference.sample(t));
-        let ff = m.feedforward(&r);
-        let fb = m.beta(r.deflection_rad)
+        // One sin_cos of δ_d for γ and β.
+        let trig = r.deflection_rad.sin_cos();
+        let ff = m.feedforward_from(&r, trig);
+        let fb = m.beta_from_cos(trig.1)
             * (self.gain * (s.output_coordinates() - r.output_coordinates()))[0];
         self.common.output(r, s, ff, fb)
     }
@@ -1102,9 +1207,10 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> ControlLaw<T, 1> for InversionLaw
             .common
             .deformation
             .reference(&self.common.reference.sample(t));
-        let beta = m.beta(s.deflection_rad);
+        let trig = s.deflection_rad.sin_cos();
+        let beta = m.beta_from_cos(trig.1);
         let x = s.output_coordinates();
-        let ff = m.alpha(s) + beta * r.output_accel_rad_per_s2;
+        let ff = m.alpha_from(s, trig) + beta * r.output_accel_rad_per_s2;
         let fb =
             beta * (self.f1 * (x[0] - r.output_rad) + self.f2 * (x[1] - r.output_rate_rad_per_s));
         self.common.output(r, s, ff, fb)
