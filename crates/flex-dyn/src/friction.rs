@@ -27,7 +27,7 @@
 //! Friction on unactuated or elastic coordinates is set to [`JointFriction::none`].
 
 use crate::validate::{non_negative, positive, Field};
-use crate::{ParamError, Plant};
+use crate::{DynamicsError, ParamError, Plant};
 use nalgebra::{RealField, SMatrix, SVector};
 
 /// Friction parameters of one coordinate (`docs/models/friction.md`).
@@ -248,5 +248,27 @@ where
     ) -> (SMatrix<T, N, N>, SVector<T, N>) {
         let (mass, bias) = self.plant.mass_and_bias(q, qd);
         (mass, bias + self.friction.forces(qd))
+    }
+
+    // Through the wrapped plant's own forward dynamics (its fast path, if it has one).
+    fn forward_dynamics(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        u: &SVector<T, U>,
+    ) -> Result<SVector<T, N>, DynamicsError> {
+        self.plant
+            .forward_dynamics_with_extra(q, qd, u, &self.friction.forces(qd))
+    }
+
+    fn forward_dynamics_with_extra(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        u: &SVector<T, U>,
+        extra: &SVector<T, N>,
+    ) -> Result<SVector<T, N>, DynamicsError> {
+        self.plant
+            .forward_dynamics_with_extra(q, qd, u, &(self.friction.forces(qd) + extra))
     }
 }

@@ -107,6 +107,22 @@ pub trait Plant<T: RealField + Copy, const N: usize, const U: usize> {
         let rhs = self.input_map(q) * u - bias;
         solve_spd(&mass, &rhs)
     }
+
+    /// Forward dynamics with an extra generalized force `extra` on the bias side:
+    /// q̈ = M⁻¹ (B u − c − d − k − g − extra). Wrappers that add forces to a plant (joint
+    /// friction, [`WithFriction`](crate::friction::WithFriction)) call it on the wrapped plant,
+    /// so a model with its own fast forward dynamics keeps it; such models override both.
+    fn forward_dynamics_with_extra(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        u: &SVector<T, U>,
+        extra: &SVector<T, N>,
+    ) -> Result<SVector<T, N>, DynamicsError> {
+        let (mass, bias) = self.mass_and_bias(q, qd);
+        let rhs = self.input_map(q) * u - bias - extra;
+        solve_spd(&mass, &rhs)
+    }
 }
 
 /// Solves `M x = b` for a symmetric positive definite `M`, with the same work for every `M`.

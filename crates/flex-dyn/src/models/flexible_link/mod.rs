@@ -854,4 +854,24 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize> Plant<
         ldlt::solve_upper_in_place(&mut mass, &mut rhs)?;
         Ok(rhs)
     }
+
+    fn forward_dynamics_with_extra(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        u: &SVector<T, L>,
+        extra: &SVector<T, N>,
+    ) -> Result<SVector<T, N>, DynamicsError> {
+        let mut mass = SMatrix::zeros();
+        let mut rhs = SVector::zeros();
+        self.upper_mass_and_bias(q, qd, &mut mass, &mut rhs);
+        for k in 0..N {
+            rhs[k] = -(rhs[k] + extra[k]);
+        }
+        for k in 0..L {
+            rhs[k] += u[k];
+        }
+        ldlt::solve_upper_in_place(&mut mass, &mut rhs)?;
+        Ok(rhs)
+    }
 }
