@@ -18,6 +18,7 @@
 //! with `θ` measured from the horizontal and gravity along −y; the gravity potential is then
 //! `U_g = (m g ℓ / 8)(3 sin θ + sin(θ + δ))`, zero with the arm horizontal.
 
+use crate::fixed_cost;
 use crate::plant::solve_spd2;
 use crate::validate::{non_negative, positive, Field};
 use crate::{DynamicsError, ParamError, Plant};
@@ -163,11 +164,9 @@ impl<T: RealField + Copy> TwoSegmentArm<T> {
     /// `(ℓ/2)(cos θ + cos(θ + δ), sin θ + sin(θ + δ))`.
     pub fn tip_position(&self, q: &SVector<T, 2>) -> SVector<T, 2> {
         let half = self.params.length_m * nalgebra::convert::<f64, T>(0.5);
-        let phi = q.x + q.y;
-        SVector::<T, 2>::new(
-            half * (q.x.cos() + phi.cos()),
-            half * (q.x.sin() + phi.sin()),
-        )
+        let (sin_th, cos_th) = fixed_cost::sin_cos(q.x);
+        let (sin_phi, cos_phi) = fixed_cost::sin_cos(q.x + q.y);
+        SVector::<T, 2>::new(half * (cos_th + cos_phi), half * (sin_th + sin_phi))
     }
 
     fn mass_from(&self, cos_d: T) -> SMatrix<T, 2, 2> {
@@ -208,9 +207,9 @@ impl<T: RealField + Copy> TwoSegmentArm<T> {
             return SVector::zeros();
         }
         let three = nalgebra::convert::<f64, T>(3.0);
-        let cos_phi = (q.x + q.y).cos();
+        let cos_phi = fixed_cost::cos(q.x + q.y);
         SVector::<T, 2>::new(
-            self.g_coeff * (three * q.x.cos() + cos_phi),
+            self.g_coeff * (three * fixed_cost::cos(q.x) + cos_phi),
             self.g_coeff * cos_phi,
         )
     }
@@ -219,12 +218,12 @@ impl<T: RealField + Copy> TwoSegmentArm<T> {
 impl<T: RealField + Copy> Plant<T, 2, 1> for TwoSegmentArm<T> {
     /// `B(δ)` of seed 002 eq. 19: `b₁₁ = a + 2c cos δ`, `b₁₂ = b + c cos δ`, `b₂₂ = b`.
     fn mass_matrix(&self, q: &SVector<T, 2>) -> SMatrix<T, 2, 2> {
-        self.mass_from(q.y.cos())
+        self.mass_from(fixed_cost::cos(q.y))
     }
 
     /// `(n₁, n₂)` of seed 002 eq. 19: `n₁ = −c(δ̇² + 2θ̇δ̇) sin δ`, `n₂ = c θ̇² sin δ`.
     fn velocity_forces(&self, q: &SVector<T, 2>, qd: &SVector<T, 2>) -> SVector<T, 2> {
-        self.velocity_from(q.y.sin(), qd)
+        self.velocity_from(fixed_cost::sin(q.y), qd)
     }
 
     /// `∂U_g/∂q = (m g ℓ / 8)(3 cos θ + cos(θ + δ), cos(θ + δ))`; zero in the paper's
@@ -251,7 +250,7 @@ impl<T: RealField + Copy> Plant<T, 2, 1> for TwoSegmentArm<T> {
     /// `U_g = (m g ℓ / 8)(3 sin θ + sin(θ + δ))`, zero with the arm horizontal.
     fn gravity_energy(&self, q: &SVector<T, 2>) -> T {
         let three = nalgebra::convert::<f64, T>(3.0);
-        self.g_coeff * (three * q.x.sin() + (q.x + q.y).sin())
+        self.g_coeff * (three * fixed_cost::sin(q.x) + fixed_cost::sin(q.x + q.y))
     }
 
     /// `U_e = ½ k δ²`.
@@ -264,13 +263,13 @@ impl<T: RealField + Copy> Plant<T, 2, 1> for TwoSegmentArm<T> {
         q: &SVector<T, 2>,
         qd: &SVector<T, 2>,
     ) -> (SMatrix<T, 2, 2>, SVector<T, 2>) {
-        let (sin_d, cos_d) = q.y.sin_cos();
+        let (sin_d, cos_d) = fixed_cost::sin_cos(q.y);
         (self.mass_from(cos_d), self.bias_from(sin_d, q, qd))
     }
 
     /// `B(δ)⁻¹ ((u, 0) − n − d − k − g)` by Cramer's rule with the closed-form determinant
-    /// `b (a − b) − c² cos² δ` ([`solve_spd2`]), one `sin_cos` of `δ` for `B` and `n`; the
-    /// input map `(1, 0)ᵀ` is applied by placing `u` in the first row.
+    /// `b (a − b) − c² cos² δ` ([`solve_spd2`]), one [`fixed_cost::sin_cos`] of `δ` for `B` and
+    /// `n`; the input map `(1, 0)ᵀ` is applied by placing `u` in the first row.
     #[inline]
     fn forward_dynamics(
         &self,
@@ -278,7 +277,7 @@ impl<T: RealField + Copy> Plant<T, 2, 1> for TwoSegmentArm<T> {
         qd: &SVector<T, 2>,
         u: &SVector<T, 1>,
     ) -> Result<SVector<T, 2>, DynamicsError> {
-        let (sin_d, cos_d) = q.y.sin_cos();
+        let (sin_d, cos_d) = fixed_cost::sin_cos(q.y);
         let mass = self.mass_from(cos_d);
         let bias = self.bias_from(sin_d, q, qd);
         let det = self.det_const - self.c_squared * cos_d * cos_d;

@@ -16,6 +16,7 @@
 //! centre of mass at mid-length. `I` is the link inertia about the joint axis.
 
 use super::{ElasticJointRobot, JointParams, RigidLinks, PAPER_GRAVITY_M_S2};
+use crate::fixed_cost;
 use crate::validate::{non_negative, positive, Field};
 use crate::{DynamicsError, ParamError};
 use nalgebra::{Matrix1, RealField, SVector, Vector1};
@@ -107,14 +108,15 @@ impl<T: RealField + Copy> RigidLinks<T, 1> for PendulumLink<T> {
         Vector1::zeros()
     }
 
-    /// `M g L sin q₁` (eq. 60).
+    /// `M g L sin q₁` (eq. 60), the sine by [`fixed_cost::sin`] (inlined, the same cost in
+    /// every state).
     fn link_gravity_forces(&self, q: &SVector<T, 1>) -> Vector1<T> {
-        Vector1::new(self.gravity_torque_nm * q.x.sin())
+        Vector1::new(self.gravity_torque_nm * fixed_cost::sin(q.x))
     }
 
     /// `M g L (1 − cos q₁)`.
     fn link_gravity_energy(&self, q: &SVector<T, 1>) -> T {
-        self.gravity_torque_nm * (T::one() - q.x.cos())
+        self.gravity_torque_nm * (T::one() - fixed_cost::cos(q.x))
     }
 
     /// `(I, M g L sin q₁)`: no velocity term to add.

@@ -19,6 +19,7 @@
 //! m₂l_c2 g sin θ₂`, zero with both links horizontal.
 
 use super::{ElasticJointRobot, JointParams, RigidLinks, PAPER_GRAVITY_M_S2};
+use crate::fixed_cost;
 use crate::validate::{non_negative, positive, Field};
 use crate::ParamError;
 use nalgebra::{Matrix2, RealField, SVector, Vector2};
@@ -128,19 +129,22 @@ impl<T: RealField + Copy> PlanarTwoLink<T> {
     }
 
     fn gravity(&self, q: &SVector<T, 2>) -> Vector2<T> {
-        Vector2::new(self.g1 * q.x.cos(), self.g2 * q.y.cos())
+        Vector2::new(
+            self.g1 * fixed_cost::cos(q.x),
+            self.g2 * fixed_cost::cos(q.y),
+        )
     }
 }
 
 impl<T: RealField + Copy> RigidLinks<T, 2> for PlanarTwoLink<T> {
     /// Eq. 70 with `cos(θ₂ − θ₁)` in the coupling term.
     fn link_mass_matrix(&self, q: &SVector<T, 2>) -> Matrix2<T> {
-        self.mass((q.y - q.x).cos())
+        self.mass(fixed_cost::cos(q.y - q.x))
     }
 
     /// `(C₂₁ θ̇₂², C₁₂ θ̇₁²)`, eq. 69 and 71 with `sin(θ₂ − θ₁)`.
     fn link_velocity_forces(&self, q: &SVector<T, 2>, qd: &SVector<T, 2>) -> Vector2<T> {
-        self.coriolis((q.y - q.x).sin(), qd)
+        self.coriolis(fixed_cost::sin(q.y - q.x), qd)
     }
 
     /// `(G₁, G₂)`, eq. 71.
@@ -150,21 +154,21 @@ impl<T: RealField + Copy> RigidLinks<T, 2> for PlanarTwoLink<T> {
 
     /// `(m₁l_c1 + m₂l₁) g sin θ₁ + m₂l_c2 g sin θ₂`.
     fn link_gravity_energy(&self, q: &SVector<T, 2>) -> T {
-        self.g1 * q.x.sin() + self.g2 * q.y.sin()
+        self.g1 * fixed_cost::sin(q.x) + self.g2 * fixed_cost::sin(q.y)
     }
 
     /// `D`, `C q̇` and `g` from one `sin_cos` of each link angle: `D` and `C q̇` need the sine
     /// and cosine of `θ₂ − θ₁`, gravity the cosines of `θ₁` and `θ₂`, and the angle-difference
     /// identities give the former from the latter (two `sin_cos` calls instead of a `sin_cos`
-    /// and two `cos`; the same values to round-off, ≈ 1 ulp of 1).
+    /// and two `cos`; the same values to round-off, ≈ 1 ulp of 1), by [`fixed_cost::sin_cos`].
     #[inline]
     fn link_mass_and_bias(
         &self,
         q: &SVector<T, 2>,
         qd: &SVector<T, 2>,
     ) -> (Matrix2<T>, Vector2<T>) {
-        let (sin1, cos1) = q.x.sin_cos();
-        let (sin2, cos2) = q.y.sin_cos();
+        let (sin1, cos1) = fixed_cost::sin_cos(q.x);
+        let (sin2, cos2) = fixed_cost::sin_cos(q.y);
         let sin_rel = sin2 * cos1 - cos2 * sin1;
         let cos_rel = cos2 * cos1 + sin2 * sin1;
         let gravity = Vector2::new(self.g1 * cos1, self.g2 * cos2);
