@@ -46,6 +46,7 @@
 //! V̇ = −θ̇ᵀ J_θᵀ K_v J_θ θ̇ − v̇ᵀ D v̇ follows; that is the reading implemented.
 
 use crate::{ControlLaw, Output, TorqueLimits};
+use flex_dyn::fixed_cost::sin_cos;
 use flex_dyn::models::flexible_link::FlexibleLinkArm;
 use flex_dyn::{ParamError, Plant};
 use nalgebra::{Matrix2, RealField, SVector, Vector2};
@@ -228,8 +229,8 @@ impl<T: RealField + Copy> RigidArm<T> {
 
     /// x₀, J_θ and the angles at joint angles θ.
     fn terms(&self, theta: &Vector2<T>) -> RigidTerms<T> {
-        let (s1, c1) = theta.x.sin_cos();
-        let (s12, c12) = (theta.x + theta.y).sin_cos();
+        let (s1, c1) = sin_cos(theta.x);
+        let (s12, c12) = sin_cos(theta.x + theta.y);
         let [l1, l2] = self.lengths_m;
         let jacobian = Matrix2::new(-l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12);
         RigidTerms {

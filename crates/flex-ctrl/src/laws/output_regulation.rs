@@ -37,6 +37,7 @@
 
 use crate::trajectory::{Sample, Trajectory};
 use crate::{ControlLaw, Output, TorqueLimits};
+use flex_dyn::fixed_cost;
 use flex_dyn::models::two_segment::TwoSegmentArm;
 use flex_dyn::{ParamError, State};
 use nalgebra::{RealField, SMatrix, SVector};
@@ -144,7 +145,7 @@ impl<T: RealField + Copy> RegulatorModel<T> {
     /// gain of the inversion law (eq. 34) and the gain modulation of the mixed law (eq. 40).
     /// Infinite at `|δ| = acos(b/c)`.
     pub fn beta(&self, delta: T) -> T {
-        self.beta_from_cos(delta.cos())
+        self.beta_from_cos(fixed_cost::cos(delta))
     }
 
     /// [`beta`](Self::beta) from `cos δ` (shared with `α` or `γ` at the same angle).
@@ -156,7 +157,7 @@ impl<T: RealField + Copy> RegulatorModel<T> {
     /// `α(x)` of eq. 34 (with `d₁θ̇` for the printed `d₁θ̈`):
     /// `−c(δ̇² + 2θ̇δ̇) sin δ + d₁θ̇ + (a − 2b)(cθ̇² sin δ + kδ + d₂δ̇) / (b − c cos δ)`.
     pub fn alpha(&self, s: &ArmSensors<T>) -> T {
-        self.alpha_from(s, s.deflection_rad.sin_cos())
+        self.alpha_from(s, fixed_cost::sin_cos(s.deflection_rad))
     }
 
     /// [`alpha`](Self::alpha) from `(sin δ, cos δ)` of the measured deflection.
@@ -176,7 +177,7 @@ impl<T: RealField + Copy> RegulatorModel<T> {
     /// Feedforward `γ(Y_d)` of eq. 32: row 1 of eq. 19 along the reference,
     /// `(a + 2c cos δ_d) ÿ_d + (b − a/2) δ̈_d − 2c ẏ_d δ̇_d sin δ_d + d₁(ẏ_d − δ̇_d/2)`.
     pub fn feedforward(&self, r: &ReferenceState<T>) -> T {
-        self.feedforward_from(r, r.deflection_rad.sin_cos())
+        self.feedforward_from(r, fixed_cost::sin_cos(r.deflection_rad))
     }
 
     /// [`feedforward`](Self::feedforward) from `(sin δ_d, cos δ_d)`.
@@ -192,7 +193,7 @@ impl<T: RealField + Copy> RegulatorModel<T> {
     /// Residual of the regulator equation eq. 25 (row 2 of eq. 19 along `y_d`, N·m) for the
     /// deflection history in `r`: zero when `r` is an exact solution.
     pub fn regulator_residual(&self, r: &ReferenceState<T>) -> T {
-        let (sd, cd) = r.deflection_rad.sin_cos();
+        let (sd, cd) = fixed_cost::sin_cos(r.deflection_rad);
         let half = cst::<T>(0.5);
         let th_d = r.output_rate_rad_per_s - half * r.deflection_rate_rad_per_s;
         (self.b + self.c * cd) * r.output_accel_rad_per_s2
@@ -934,7 +935,7 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> ControlLaw<T, 1> for IndirectRegu
             .deformation
             .reference(&self.common.reference.sample(t));
         // One sin_cos of δ for α and β.
-        let trig = s.deflection_rad.sin_cos();
+        let trig = fixed_cost::sin_cos(s.deflection_rad);
         let beta = m.beta_from_cos(trig.1);
         let ff = m.alpha_from(s, trig) + beta * r.output_accel_rad_per_s2;
         let fb = beta * (self.gain * (s.output_coordinates() - r.output_coordinates()))[0];
@@ -1029,7 +1030,7 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> ControlLaw<T, 1> for MixedRegulat
             .deformation
             .reference(&self.common.reference.sample(t));
         // One sin_cos of δ_d for γ and β.
-        let trig = r.deflection_rad.sin_cos();
+        let trig = fixed_cost::sin_cos(r.deflection_rad);
         let ff = m.feedforward_from(&r, trig);
         let fb = m.beta_from_cos(trig.1)
             * (self.gain * (s.output_coordinates() - r.output_coordinates()))[0];
@@ -1207,7 +1208,7 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> ControlLaw<T, 1> for InversionLaw
             .common
             .deformation
             .reference(&self.common.reference.sample(t));
-        let trig = s.deflection_rad.sin_cos();
+        let trig = fixed_cost::sin_cos(s.deflection_rad);
         let beta = m.beta_from_cos(trig.1);
         let x = s.output_coordinates();
         let ff = m.alpha_from(s, trig) + beta * r.output_accel_rad_per_s2;

@@ -2,7 +2,7 @@
 
 use super::{Sample, Trajectory, MAX_DERIVATIVE_ORDER};
 use crate::validate;
-use flex_dyn::ParamError;
+use flex_dyn::{fixed_cost, ParamError};
 use nalgebra::{RealField, SVector};
 
 /// `y_i(t) = offset_i + amplitude_i · sin(ω_i t + phase_i)` on each axis `i`, for all `t`.
@@ -84,7 +84,7 @@ impl<T: RealField + Copy, const D: usize> Trajectory<T, D> for Sinusoid<T, D> {
         let mut derivatives = [SVector::zeros(); MAX_DERIVATIVE_ORDER + 1];
         for i in 0..D {
             let w = self.angular_frequency_rad_s[i];
-            let (sin, cos) = (w * t_s + self.phase_rad[i]).sin_cos();
+            let (sin, cos) = fixed_cost::sin_cos(w * t_s + self.phase_rad[i]);
             // d/dt cycles sin → cos → −sin → −cos, each step gaining a factor ω.
             let cycle = [sin, cos, -sin, -cos];
             let mut scale = self.amplitude[i];

@@ -18,6 +18,7 @@ mod modal;
 
 pub use modal::LinkModes;
 
+use crate::fixed_cost;
 use crate::validate::{non_negative, positive, Field};
 use crate::{DynamicsError, ParamError, Plant};
 use modal::{clamped_mass_modes, BeamData};
@@ -408,15 +409,15 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
             rigid += q[i];
             rigid_rate += qd[i];
             if i == 0 {
-                let sc = rigid.sin_cos();
+                let sc = fixed_cost::sin_cos(rigid);
                 out.link[0] = sc;
                 out.rigid[0] = sc;
             } else {
                 if LINK {
-                    out.link[i] = (rigid + slope).sin_cos();
+                    out.link[i] = fixed_cost::sin_cos(rigid + slope);
                 }
                 if RIGID {
-                    out.rigid[i] = rigid.sin_cos();
+                    out.rigid[i] = fixed_cost::sin_cos(rigid);
                 }
             }
             out.link_rate[i] = rigid_rate + slope_rate;
@@ -647,7 +648,7 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
             let a = &self.angle_rows[i];
             let alpha = a.dot(q);
             let alpha_dot = a.dot(qd);
-            let (s, c) = alpha.sin_cos();
+            let (s, c) = fixed_cost::sin_cos(alpha);
             let e = Vector2::new(c, s);
             let n = Vector2::new(-s, c);
             let w2 = alpha_dot * alpha_dot;
