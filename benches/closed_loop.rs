@@ -17,6 +17,14 @@ use std::hint::black_box;
 /// into the 1 s motion) and every loop is away from its rest start.
 const WARM_STEPS: usize = 300;
 
+/// Control periods after which the closed-loop bench restarts its experiment (the reset is
+/// amortized over them): every timed step lies in the experiment's first 3 s — motion and
+/// settling, the span `tests/substep_convergence.rs` checks — and none in the endless rest
+/// after it, where f32 states decay into the subnormal range and x86 arithmetic takes
+/// microcode assists (the first session's `feliu_joint_pd` f32 figure grew with criterion's
+/// iteration count for that reason, `docs/performance.md`).
+const RUN_STEPS: usize = 3000;
+
 fn warmed<T, P, L, const N: usize, const U: usize>(
     mut lp: ClosedLoop<T, P, L, N, U>,
 ) -> ClosedLoop<T, P, L, N, U>
@@ -54,10 +62,13 @@ fn bench_experiment<T, P, L, const N: usize, const U: usize>(
                 .update(black_box(&mut state), black_box(t), black_box(&sensors))
         })
     });
+    let mut k = WARM_STEPS;
     c.bench_function(&format!("closed_loop_step/{name}"), |b| {
         b.iter(|| {
-            if black_box(&mut lp).step().is_none() {
+            k += 1;
+            if black_box(&mut lp).step().is_none() || k >= RUN_STEPS {
                 lp.reset();
+                k = 0;
             }
         })
     });

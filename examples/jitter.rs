@@ -2,8 +2,10 @@
 //! `cargo run --release --example jitter -- <experiment> [steps]` runs `steps` (default 10⁶)
 //! closed-loop steps of `flexarm::experiments::by_name(<experiment>)` after 10⁴ warm-up steps,
 //! times each with `std::time::Instant`, and prints JSON: p50, p99, p99.9 and max step time
-//! (ns), and the steps over the 1 kHz (1 ms) and 10 kHz (100 µs) budgets. A step whose state
-//! stopped being finite restarts the experiment (counted in `restarts`).
+//! (ns), and the steps over the 1 kHz (1 ms) and 10 kHz (100 µs) budgets. The experiment
+//! restarts from its start every 3000 steps (outside the timed window), so the steps timed are
+//! those of its first 3 s, motion and settling; a step whose state stopped being finite also
+//! restarts it (counted in `restarts`).
 //!
 //! This measures a desktop process on a shared machine, not a real-time target: preemption and
 //! other tenants show up in the tail. Run it pinned and at real-time priority to keep the
@@ -13,6 +15,9 @@
 
 use flexarm::experiments::{by_name, NAMES};
 use std::time::Instant;
+
+/// Control periods between restarts of the experiment (its first 3 s).
+const RUN_STEPS: usize = 3000;
 
 fn percentile(sorted: &[u64], p: f64) -> u64 {
     let k = ((sorted.len() as f64 - 1.0) * p).round() as usize;
@@ -41,7 +46,12 @@ fn main() {
     // Filled with a non-zero value so every page of the buffer is written (mapped) here, not
     // by a page fault between two timed steps (a zeroed allocation is mapped lazily).
     let mut ns = vec![u64::MAX; steps];
-    for slot in ns.iter_mut() {
+    for (i, slot) in ns.iter_mut().enumerate() {
+        if i % RUN_STEPS == 0 {
+            // Back to the start, outside the timed window: every timed step is in the
+            // experiment's first 3 s (motion and settling), not in the rest after it.
+            exp.reset();
+        }
         let t0 = Instant::now();
         let ok = exp.step();
         *slot = t0.elapsed().as_nanos() as u64;
