@@ -843,17 +843,8 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize> Plant<
         qd: &SVector<T, N>,
         u: &SVector<T, L>,
     ) -> Result<SVector<T, N>, DynamicsError> {
-        let mut mass = SMatrix::zeros();
-        let mut rhs = SVector::zeros();
-        self.upper_mass_and_bias(q, qd, &mut mass, &mut rhs);
-        for k in 0..N {
-            rhs[k] = -rhs[k];
-        }
-        for k in 0..L {
-            rhs[k] += u[k];
-        }
-        ldlt::solve_upper_in_place(&mut mass, &mut rhs)?;
-        Ok(rhs)
+        // The same path with no extra force (N additions of zero: exact).
+        self.forward_dynamics_with_extra(q, qd, u, &SVector::zeros())
     }
 
     fn forward_dynamics_with_extra(
