@@ -30,7 +30,7 @@
 //! `q⁽³⁾` come from the controller's own model of the link rows (eq. 3, 11): `q̈ = D⁻¹(−C q̇ −
 //! g − z)` and `q⁽³⁾` its central difference along `(q̇, q̈, ż)`. Central differences of the
 //! three values give `Ḣ₀` and `Ḧ₀` with `O(h²)` error. This is bounded, constant work
-//! (three manifold and three acceleration evaluations, each one `LINKS × LINKS` Cholesky, on
+//! (three manifold and three acceleration evaluations, each one `LINKS × LINKS` SPD solve (closed form for one and two links, `flex_dyn::plant::solve_spd`), on
 //! five evaluations of the link terms `D`, `C q̇ + g`: `u₀`, `H₀` and `q̈` at the measured
 //! state share one, and `u₀`, `H₀` at `t ± h` one each) and needs no stored history, so it
 //! adds no delay.
@@ -49,9 +49,10 @@
 use crate::law::{ControlLaw, Output, TorqueLimits};
 use crate::trajectory::{Sample, Trajectory};
 use flex_dyn::models::elastic_joint::{ElasticJointRobot, RigidLinks};
+use flex_dyn::plant::solve_spd;
 use flex_dyn::validate::{non_negative_axes, positive, positive_axes, Field};
 use flex_dyn::ParamError;
-use nalgebra::{Cholesky, RealField, SMatrix, SVector};
+use nalgebra::{RealField, SMatrix, SVector};
 
 /// What the composite laws measure, per joint: link angle and rate, motor angle and rate
 /// (motor side scaled by the gear ratio, as in the plant's `q = (q_link | q_motor)`), rad and
@@ -245,9 +246,7 @@ impl<T: RealField + Copy, R: RigidLinks<T, LINKS>, const LINKS: usize>
         (d, bias): &(SMatrix<T, LINKS, LINKS>, SVector<T, LINKS>),
         z: &SVector<T, LINKS>,
     ) -> SVector<T, LINKS> {
-        Cholesky::new(*d)
-            .map(|f| f.solve(&(-bias - z)))
-            .unwrap_or_else(SVector::zeros)
+        solve_spd(d, &(-bias - z)).unwrap_or_else(|_| SVector::zeros())
     }
 
     /// `H₀ = J q̈_r − u₀`, `q̈_r = (D + J)⁻¹(u₀ − C q̇ − g)`: eq. 37 (and 65, 80), from the
@@ -258,9 +257,7 @@ impl<T: RealField + Copy, R: RigidLinks<T, LINKS>, const LINKS: usize>
         u0: &SVector<T, LINKS>,
     ) -> SVector<T, LINKS> {
         let mt = d + SMatrix::from_diagonal(&self.motor_inertia_kg_m2);
-        let rigid_accel = Cholesky::new(mt)
-            .map(|f| f.solve(&(u0 - bias)))
-            .unwrap_or_else(SVector::zeros);
+        let rigid_accel = solve_spd(&mt, &(u0 - bias)).unwrap_or_else(|_| SVector::zeros());
         self.motor_inertia_kg_m2.component_mul(&rigid_accel) - u0
     }
 }
