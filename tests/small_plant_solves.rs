@@ -1,5 +1,5 @@
 //! The closed-form step-path solves of the small plants: `flex_dyn::plant::solve_spd` (closed form
-//! for N ≤ 2, Cholesky above) against nalgebra's Cholesky, its errors on non-positive pivots,
+//! for N ≤ 2, in-place LDLᵀ above) against nalgebra's Cholesky, its errors on non-positive pivots,
 //! the two-segment arm's Cramer solve against the generic path, and the integrator's RK4 against
 //! the textbook tableau evaluated separately (bit for bit).
 

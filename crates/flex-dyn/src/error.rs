@@ -39,7 +39,7 @@ impl std::error::Error for ParamError {}
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DynamicsError {
     /// The mass matrix was not positive definite at the current state (typically because the
-    /// state is no longer finite): the Cholesky factorization failed.
+    /// state is no longer finite): a pivot of its factorization was not positive.
     MassMatrixNotPositiveDefinite,
 }
 

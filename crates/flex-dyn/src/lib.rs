@@ -9,7 +9,7 @@
 //!
 //! where `c` holds the Coriolis and centrifugal forces, `D q̇ + f(q̇)` viscous damping and joint
 //! friction, `K q` the elastic forces and `g = ∂U_g/∂q` gravity. Forward dynamics is one
-//! fixed-size Cholesky solve; [`integrate()`](crate::integrate::integrate) advances a state by a fixed number of RK4 or
+//! fixed-size symmetric positive definite solve ([`plant::solve_spd`]: closed form up to two coordinates, LDLᵀ above); [`integrate()`](crate::integrate::integrate) advances a state by a fixed number of RK4 or
 //! semi-implicit Euler sub-steps with the same work every step.
 //!
 //! Models (see `docs/models.md` for the derivations):
@@ -31,6 +31,7 @@ pub mod error;
 pub mod fixed_cost;
 pub mod friction;
 pub mod integrate;
+mod ldlt;
 pub mod models;
 pub mod plant;
 pub mod validate;

@@ -1,7 +1,7 @@
 //! The plant abstraction every model implements.
 
 use crate::DynamicsError;
-use nalgebra::{Cholesky, RealField, SMatrix, SVector};
+use nalgebra::{RealField, SMatrix, SVector};
 
 /// Position and velocity of the generalized coordinates.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -96,7 +96,7 @@ pub trait Plant<T: RealField + Copy, const N: usize, const U: usize> {
     }
 
     /// Forward dynamics q̈ = M⁻¹ (B u − c − d − k − g), by [`solve_spd`] (closed form for
-    /// `N ≤ 2`, a fixed-size Cholesky solve otherwise).
+    /// `N ≤ 2`, a fixed-size in-place LDLᵀ solve otherwise).
     fn forward_dynamics(
         &self,
         q: &SVector<T, N>,
@@ -129,7 +129,8 @@ pub trait Plant<T: RealField + Copy, const N: usize, const U: usize> {
 ///
 /// `N = 1` and `N = 2` are solved in closed form (`x = b / m`; Cramer's rule with one division
 /// by `det M`): Cholesky's square roots, pivot divisions and two triangular sweeps cost several
-/// times the dynamics of the small plants. Larger `N` use nalgebra's fixed-size Cholesky.
+/// times the dynamics of the small plants. Larger `N` use the crate's fixed-size in-place LDLᵀ
+/// (no square roots; the one the flexible-link arm's fast path uses).
 /// `N` is a constant, so the choice costs nothing at run time.
 ///
 /// # Errors
@@ -159,9 +160,9 @@ pub fn solve_spd<T: RealField + Copy, const N: usize>(
             x.get(i).copied().unwrap_or_else(T::zero)
         }))
     } else {
-        Cholesky::new(*mass)
-            .map(|factor| factor.solve(rhs))
-            .ok_or(DynamicsError::MassMatrixNotPositiveDefinite)
+        let (mut factor, mut x) = (*mass, *rhs);
+        crate::ldlt::solve_upper_in_place(&mut factor, &mut x)?;
+        Ok(x)
     }
 }
 

@@ -13,7 +13,6 @@
 //! in δ, so `g_θ(θ, δ)` is linear in δ and `g_δ(θ)` depends on θ only, which makes the static
 //! deflection `δ_eq(θ) = −K⁻¹ g_δ(θ)` (eq. 9) exact for the model.
 
-mod ldlt;
 mod modal;
 
 pub use modal::LinkModes;
@@ -863,7 +862,7 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize> Plant<
         for k in 0..L {
             rhs[k] += u[k];
         }
-        ldlt::solve_upper_in_place(&mut mass, &mut rhs)?;
+        crate::ldlt::solve_upper_in_place(&mut mass, &mut rhs)?;
         Ok(rhs)
     }
 }

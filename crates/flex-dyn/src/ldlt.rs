@@ -1,4 +1,6 @@
-//! In-place LDLᵀ solve of the small symmetric positive definite system of the forward dynamics.
+//! In-place LDLᵀ solve of the small symmetric positive definite system of the forward dynamics
+//! (the flexible-link arm's fast path, and [`solve_spd`](crate::plant::solve_spd) above two
+//! coordinates).
 //!
 //! `nalgebra::Cholesky` takes its matrix by value and returns the factor and the solution by
 //! value: three 6 × 6 copies per evaluation for the flexible-link arm, plus a full symmetric
@@ -17,7 +19,7 @@ use nalgebra::{RealField, SMatrix, SVector};
 /// positive and finite (a NaN anywhere in the triangle reaches a later pivot); `b` is then
 /// partly overwritten.
 #[inline(always)]
-pub(super) fn solve_upper_in_place<T: RealField + Copy, const N: usize>(
+pub(crate) fn solve_upper_in_place<T: RealField + Copy, const N: usize>(
     a: &mut SMatrix<T, N, N>,
     b: &mut SVector<T, N>,
 ) -> Result<(), DynamicsError> {
