@@ -1,10 +1,12 @@
-"""simulate_many: 2 threads equal a serial loop; a Dask LocalCluster executor runs a sweep;
+"""simulate_many: 2 threads equal a serial loop; Dask LocalCluster executors (in-process and
+two worker processes) run a sweep;
 the GIL is really released (threads overlap)."""
 
 from __future__ import annotations
 
 import concurrent.futures as cf
 import copy
+import os
 import threading
 import time
 from typing import Any, Dict, List
@@ -95,5 +97,24 @@ def test_dask_local_cluster_executor(base_scenario: Dict[str, Any]) -> None:
     ) as cluster, distributed.Client(cluster) as client:
         results = flexarm.simulate_many(scenarios, executor=client.get_executor(),
                                         progress=False)
+    serial = [flexarm.simulate(s) for s in scenarios]
+    assert all(same(a, b) for a, b in zip(results, serial))
+
+
+def test_dask_multiprocess_cluster_executor(base_scenario: Dict[str, Any]) -> None:
+    # Two worker processes on loopback: scenarios and results cross process boundaries
+    # (pickled), as on a real cluster, and still equal a serial loop.
+    distributed = pytest.importorskip("distributed")
+    scenarios = sweep(base_scenario, 4)
+    with distributed.LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+    ) as cluster, distributed.Client(cluster) as client:
+        worker_pids = set(client.run(os.getpid).values())
+        results = flexarm.simulate_many(scenarios, executor=client.get_executor(),
+                                        progress=False)
+    assert len(worker_pids) == 2 and os.getpid() not in worker_pids
     serial = [flexarm.simulate(s) for s in scenarios]
     assert all(same(a, b) for a, b in zip(results, serial))
