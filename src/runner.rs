@@ -527,6 +527,15 @@ impl<const D: usize> Trajectory<f64, D> for Reference<D> {
             Self::Exponential(x) => x.sample(t),
         }
     }
+    fn sample_stencil(&self, t: f64, h: f64) -> [Sample<f64, D>; 3] {
+        match self {
+            Self::SetPoint(p) => [Sample::at_rest(*p); 3],
+            Self::Polynomial(p) => p.sample_stencil(t, h),
+            Self::Sinusoid(s) => s.sample_stencil(t, h),
+            Self::Line(l) => l.sample_stencil(t, h),
+            Self::Exponential(x) => x.sample_stencil(t, h),
+        }
+    }
 }
 
 impl CartesianPath<f64> for Reference<2> {

@@ -999,3 +999,34 @@ fn rejects_bad_line_end_points() -> TestResult {
     assert_eq!((e.field, e.index), ("end_point_m", Some(0)));
     Ok(())
 }
+
+#[test]
+fn sinusoid_stencil_equals_three_samples() -> TestResult {
+    // The shared-sine stencil (angle addition) against three independent samples, every
+    // derivative, over times up to 100 s (phases up to 2e3 rad) and steps 1e-6 … 1e-2 s. Both
+    // round the phase ω t + φ to its own ulp, so they may differ by a few ulp of the phase
+    // times the derivative's amplitude A ωᵏ — and by no more.
+    let s = sinusoid::<f64>()?;
+    let (amplitude, w, phase) = ([2.0, 0.3, -1.0], [8.0, 20.0, 3.0], [0.0, 0.0, 0.7]);
+    let mut rng = Sampler::new(7);
+    for _ in 0..2000 {
+        let t = rng.uniform(0.0, 100.0);
+        let h = 10f64.powf(rng.uniform(-6.0, -2.0));
+        let stencil = s.sample_stencil(t, h);
+        for (got, at) in stencil.iter().zip([t - h, t, t + h]) {
+            let want = s.sample(at);
+            for k in 0..6 {
+                for i in 0..3 {
+                    let phase_ulp = f64::EPSILON * (w[i] * (t + h) + phase[i] + 1.0);
+                    let tol = 8.0 * phase_ulp * f64::abs(amplitude[i]) * w[i].powi(k as i32);
+                    let (g, x) = (got.derivatives[k][i], want.derivatives[k][i]);
+                    assert!(
+                        (g - x).abs() <= tol,
+                        "t {t}, h {h}, order {k}, axis {i}: {g} vs {x} (tolerance {tol:e})"
+                    );
+                }
+            }
+        }
+    }
+    Ok(())
+}

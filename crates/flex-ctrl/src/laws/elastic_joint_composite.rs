@@ -434,7 +434,15 @@ where
         let zd = k.component_mul(&(qd - sensors.motor_rate_rad_s));
         let integral = state.error_integral;
 
-        let r = self.reference.sample(t);
+        let derivatives = self.parts.corrective || self.parts.fast.is_some();
+        // The reference at t − h, t, t + h when the law differentiates along it (one call, so a
+        // sinusoid shares its sines), else at t alone.
+        let [r_behind, r, r_ahead] = if derivatives {
+            self.reference.sample_stencil(t, self.derivative_step_s)
+        } else {
+            let r = self.reference.sample(t);
+            [r, r, r]
+        };
         let e = r.position() - q;
         let ed = r.velocity() - qd;
         // D, C q̇ + g once per point: shared by u₀, H₀ and q̈ there.
@@ -442,48 +450,46 @@ where
         let u0 = self.rigid_command(&r, &q, &qd, &links, &integral);
         let h0 = m.manifold(&links, &u0);
 
-        let (corrective, fast, eta, eta_rate) =
-            if self.parts.corrective || self.parts.fast.is_some() {
-                let h = self.derivative_step_s;
-                let two = T::one() + T::one();
-                let half = T::one() / two;
-                let sixth = T::one() / (two + two + two);
-                // Link acceleration and jerk from the model's link rows, at the measured z, ż.
-                let qdd = ControllerModel::<T, R, LINKS>::accel_from(&links, &z);
-                let qddd = (m.link_acceleration(&(q + qd * h), &(qd + qdd * h), &(z + zd * h))
-                    - m.link_acceleration(&(q - qd * h), &(qd - qdd * h), &(z - zd * h)))
-                    / (two * h);
-                // H₀ along the Taylor path at t ± h: exact for the cubic path, O(h²) overall.
-                let h0_at = |s: T| {
-                    let qs = q + qd * s + qdd * (half * s * s) + qddd * (sixth * s * s * s);
-                    let qds = qd + qdd * s + qddd * (half * s * s);
-                    let is = integral + e * s + ed * (half * s * s);
-                    let links_s = m.links.link_mass_and_bias(&qs, &qds);
-                    let u0s =
-                        self.rigid_command(&self.reference.sample(t + s), &qs, &qds, &links_s, &is);
-                    m.manifold(&links_s, &u0s)
-                };
-                let ahead = h0_at(h);
-                let behind = h0_at(-h);
-                let h0_rate = (ahead - behind) / (two * h);
-                let h0_accel = (ahead - h0 * two + behind) / (h * h);
-                // ε u₁ = ε B₂⁻¹ Ḧ₀ = −J K⁻¹ Ḧ₀ (eq. 41 with Δa₂₀ = 0, ε K̄ = K per joint).
-                let corrective = if self.parts.corrective {
-                    -m.motor_inertia_kg_m2
-                        .component_mul(&h0_accel.component_div(&k))
-                } else {
-                    SVector::zeros()
-                };
-                let eta = z - h0;
-                let eta_rate = zd - h0_rate;
-                let fast = match &self.parts.fast {
-                    Some(g) => g.kp.component_mul(&eta) + g.kv.component_mul(&eta_rate),
-                    None => SVector::zeros(),
-                };
-                (corrective, fast, eta, eta_rate)
-            } else {
-                (SVector::zeros(), SVector::zeros(), z - h0, SVector::zeros())
+        let (corrective, fast, eta, eta_rate) = if derivatives {
+            let h = self.derivative_step_s;
+            let two = T::one() + T::one();
+            let half = T::one() / two;
+            let sixth = T::one() / (two + two + two);
+            // Link acceleration and jerk from the model's link rows, at the measured z, ż.
+            let qdd = ControllerModel::<T, R, LINKS>::accel_from(&links, &z);
+            let qddd = (m.link_acceleration(&(q + qd * h), &(qd + qdd * h), &(z + zd * h))
+                - m.link_acceleration(&(q - qd * h), &(qd - qdd * h), &(z - zd * h)))
+                / (two * h);
+            // H₀ along the Taylor path at t ± h: exact for the cubic path, O(h²) overall.
+            let h0_at = |s: T, r_s: &Sample<T, LINKS>| {
+                let qs = q + qd * s + qdd * (half * s * s) + qddd * (sixth * s * s * s);
+                let qds = qd + qdd * s + qddd * (half * s * s);
+                let is = integral + e * s + ed * (half * s * s);
+                let links_s = m.links.link_mass_and_bias(&qs, &qds);
+                let u0s = self.rigid_command(r_s, &qs, &qds, &links_s, &is);
+                m.manifold(&links_s, &u0s)
             };
+            let ahead = h0_at(h, &r_ahead);
+            let behind = h0_at(-h, &r_behind);
+            let h0_rate = (ahead - behind) / (two * h);
+            let h0_accel = (ahead - h0 * two + behind) / (h * h);
+            // ε u₁ = ε B₂⁻¹ Ḧ₀ = −J K⁻¹ Ḧ₀ (eq. 41 with Δa₂₀ = 0, ε K̄ = K per joint).
+            let corrective = if self.parts.corrective {
+                -m.motor_inertia_kg_m2
+                    .component_mul(&h0_accel.component_div(&k))
+            } else {
+                SVector::zeros()
+            };
+            let eta = z - h0;
+            let eta_rate = zd - h0_rate;
+            let fast = match &self.parts.fast {
+                Some(g) => g.kp.component_mul(&eta) + g.kv.component_mul(&eta_rate),
+                None => SVector::zeros(),
+            };
+            (corrective, fast, eta, eta_rate)
+        } else {
+            (SVector::zeros(), SVector::zeros(), z - h0, SVector::zeros())
+        };
 
         let terms = CompositeTerms {
             error_rad: e,

@@ -80,11 +80,25 @@ impl<T: RealField + Copy, const D: usize> Sample<T, D> {
 pub trait Trajectory<T: RealField + Copy, const D: usize> {
     /// The trajectory and its derivatives up to [`MAX_DERIVATIVE_ORDER`] at time `t_s` (s).
     fn sample(&self, t_s: T) -> Sample<T, D>;
+
+    /// The samples at `t_s − h_s`, `t_s` and `t_s + h_s`: the central-difference stencil of a law
+    /// that differentiates along the reference. By default three [`sample`](Trajectory::sample)s;
+    /// a trajectory with a cheaper exact form overrides it ([`Sinusoid`] shares one `sin_cos`).
+    fn sample_stencil(&self, t_s: T, h_s: T) -> [Sample<T, D>; 3] {
+        [
+            self.sample(t_s - h_s),
+            self.sample(t_s),
+            self.sample(t_s + h_s),
+        ]
+    }
 }
 
 impl<T: RealField + Copy, const D: usize, R: Trajectory<T, D> + ?Sized> Trajectory<T, D> for &R {
     fn sample(&self, t_s: T) -> Sample<T, D> {
         (**self).sample(t_s)
+    }
+    fn sample_stencil(&self, t_s: T, h_s: T) -> [Sample<T, D>; 3] {
+        (**self).sample_stencil(t_s, h_s)
     }
 }
 

@@ -79,21 +79,51 @@ impl<T: RealField + Copy, const D: usize> Sinusoid<T, D> {
     }
 }
 
+impl<T: RealField + Copy, const D: usize> Sinusoid<T, D> {
+    /// Axis `i` of `sample` from `sin`, `cos` of its phase `ω t + φ`.
+    fn fill_axis(&self, sample: &mut Sample<T, D>, i: usize, sin: T, cos: T) {
+        let w = self.angular_frequency_rad_s[i];
+        // d/dt cycles sin → cos → −sin → −cos, each step gaining a factor ω.
+        let cycle = [sin, cos, -sin, -cos];
+        let mut scale = self.amplitude[i];
+        for (k, d) in sample.derivatives.iter_mut().enumerate() {
+            d[i] = scale * cycle[k % 4];
+            scale *= w;
+        }
+        sample.derivatives[0][i] += self.offset[i];
+    }
+}
+
 impl<T: RealField + Copy, const D: usize> Trajectory<T, D> for Sinusoid<T, D> {
     fn sample(&self, t_s: T) -> Sample<T, D> {
-        let mut derivatives = [SVector::zeros(); MAX_DERIVATIVE_ORDER + 1];
+        let mut sample = Sample {
+            derivatives: [SVector::zeros(); MAX_DERIVATIVE_ORDER + 1],
+        };
         for i in 0..D {
             let w = self.angular_frequency_rad_s[i];
             let (sin, cos) = fixed_cost::sin_cos(w * t_s + self.phase_rad[i]);
-            // d/dt cycles sin → cos → −sin → −cos, each step gaining a factor ω.
-            let cycle = [sin, cos, -sin, -cos];
-            let mut scale = self.amplitude[i];
-            for (k, d) in derivatives.iter_mut().enumerate() {
-                d[i] = scale * cycle[k % 4];
-                scale *= w;
-            }
-            derivatives[0][i] += self.offset[i];
+            self.fill_axis(&mut sample, i, sin, cos);
         }
-        Sample { derivatives }
+        sample
+    }
+
+    /// Two `sin_cos` per axis instead of three: the phases at `t ± h` by the angle-addition
+    /// identities `sin(x ± ωh) = sin x cos ωh ± cos x sin ωh`, `cos(x ± ωh) = cos x cos ωh ∓
+    /// sin x sin ωh` (exact up to rounding).
+    fn sample_stencil(&self, t_s: T, h_s: T) -> [Sample<T, D>; 3] {
+        let zero = Sample {
+            derivatives: [SVector::zeros(); MAX_DERIVATIVE_ORDER + 1],
+        };
+        let mut out = [zero; 3];
+        for i in 0..D {
+            let w = self.angular_frequency_rad_s[i];
+            let (s, c) = fixed_cost::sin_cos(w * t_s + self.phase_rad[i]);
+            let (sh, ch) = fixed_cost::sin_cos(w * h_s);
+            let [behind, now, ahead] = &mut out;
+            self.fill_axis(behind, i, s * ch - c * sh, c * ch + s * sh);
+            self.fill_axis(now, i, s, c);
+            self.fill_axis(ahead, i, s * ch + c * sh, c * ch - s * sh);
+        }
+        out
     }
 }
