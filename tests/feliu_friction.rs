@@ -345,3 +345,27 @@ fn without_the_setpoint_filter_the_saturated_nested_loop_does_not_settle() {
     println!("no set-point filter, |τ| ≤ {TORQUE_LIMIT_NM} N m, no friction: tip error over the last {WINDOW_S} s {e:.3} rad");
     assert!(e > 0.5 * STEP_RAD, "settled to {e}");
 }
+
+#[test]
+fn tip_rate_filter_settles_to_exact_zero_at_rest_not_a_subnormal() {
+    // With the tip held still the rate filter decays geometrically; without the flush it got
+    // stuck on a subnormal (2.5e-321 in f64), which slows every later update on x86. After a
+    // step and 10⁵ samples at rest it must be exactly zero.
+    let a = arm();
+    let law = nested(&a);
+    let mut state = law.initial_state();
+    let moved = ArmSensors {
+        motor_angle_rad: 0.0,
+        motor_rate_rad_s: 0.0,
+        tip_angle_rad: 0.0,
+    };
+    let at_rest = ArmSensors {
+        tip_angle_rad: 1e-3,
+        ..moved
+    };
+    law.update(&mut state, 0.0, &moved);
+    for k in 1..100_000 {
+        law.update(&mut state, k as f64 * H, &at_rest);
+    }
+    assert_eq!(state.tip_rate_rad_s, 0.0, "{:e}", state.tip_rate_rad_s);
+}
