@@ -86,35 +86,32 @@ def test_gil_is_released_during_a_run(base_scenario: Dict[str, Any]) -> None:
         assert during >= 5, f"only {during} ticks in {elapsed:.3f} s: GIL held?"
 
 
-def test_dask_local_cluster_executor(base_scenario: Dict[str, Any]) -> None:
+@pytest.mark.parametrize(
+    "processes, n_workers, threads_per_worker",
+    [
+        # In-process transport: no sockets, bounded to this test.
+        (False, 1, 2),
+        # Two worker processes on loopback: scenarios and results cross process boundaries
+        # (pickled), as on a real cluster.
+        (True, 2, 1),
+    ],
+    ids=["in_process", "two_processes"],
+)
+def test_dask_local_cluster_executor(
+    base_scenario: Dict[str, Any], processes: bool, n_workers: int, threads_per_worker: int
+) -> None:
     distributed = pytest.importorskip("distributed")
     scenarios = sweep(base_scenario, 4)
     with distributed.LocalCluster(
-        n_workers=1,
-        threads_per_worker=2,
-        processes=False,  # in-process transport: no sockets, bounded to this test
-        dashboard_address=None,
-    ) as cluster, distributed.Client(cluster) as client:
-        results = flexarm.simulate_many(scenarios, executor=client.get_executor(),
-                                        progress=False)
-    serial = [flexarm.simulate(s) for s in scenarios]
-    assert all(same(a, b) for a, b in zip(results, serial))
-
-
-def test_dask_multiprocess_cluster_executor(base_scenario: Dict[str, Any]) -> None:
-    # Two worker processes on loopback: scenarios and results cross process boundaries
-    # (pickled), as on a real cluster, and still equal a serial loop.
-    distributed = pytest.importorskip("distributed")
-    scenarios = sweep(base_scenario, 4)
-    with distributed.LocalCluster(
-        n_workers=2,
-        threads_per_worker=1,
-        processes=True,
+        n_workers=n_workers,
+        threads_per_worker=threads_per_worker,
+        processes=processes,
         dashboard_address=None,
     ) as cluster, distributed.Client(cluster) as client:
         worker_pids = set(client.run(os.getpid).values())
         results = flexarm.simulate_many(scenarios, executor=client.get_executor(),
                                         progress=False)
-    assert len(worker_pids) == 2 and os.getpid() not in worker_pids
+    if processes:
+        assert len(worker_pids) == n_workers and os.getpid() not in worker_pids
     serial = [flexarm.simulate(s) for s in scenarios]
     assert all(same(a, b) for a, b in zip(results, serial))
