@@ -52,9 +52,7 @@ use flex_dyn::friction::{Friction, JointFriction, WithFriction};
 use flex_dyn::models::elastic_joint::{
     PendulumLink, PlanarTwoLink, SingleLinkElasticJoint, TwoLinkElasticJoint,
 };
-use flex_dyn::models::flexible_link::{
-    FlexibleArmParams, FlexibleLinkArm, LinkParams, ModalDamping, TwoLinkFlexibleArm,
-};
+use flex_dyn::models::flexible_link::{FlexibleArmParams, FlexibleLinkArm, TwoLinkFlexibleArm};
 use flex_dyn::models::two_segment::TwoSegmentArm;
 use flex_dyn::nalgebra::{RealField, SVector, Vector1, Vector2};
 use flex_dyn::{integrate, Method, Plant, State};
@@ -513,24 +511,7 @@ pub type FeliuLoop<T, L> = ClosedLoop<T, FeliuPlant<T>, L, 3, 1>;
 /// rotor, 1 % modal damping, horizontal.
 #[allow(clippy::expect_used)] // fixed, valid data
 pub fn feliu_arm<T: RealField + Copy>() -> FeliuArm<T> {
-    let link = LinkParams {
-        length_m: T::one(),
-        density_kg_m: c(0.1),
-        mass_kg: c(0.1),
-        com_m: c(0.5),
-        inertia_kgm2: c(0.1 / 3.0),
-        flexural_rigidity_nm2: c(6.5),
-        hub_mass_kg: T::zero(),
-        hub_inertia_kgm2: c(0.1),
-    };
-    FeliuArm::new(FlexibleArmParams {
-        links: [link],
-        payload_mass_kg: c(0.1),
-        payload_inertia_kgm2: T::zero(),
-        gravity_m_s2: T::zero(),
-        damping: ModalDamping::Ratio(c(0.01)),
-    })
-    .expect("valid arm")
+    FeliuArm::new(FlexibleArmParams::feliu_light_arm()).expect("valid arm")
 }
 
 /// The arm with Coulomb friction 0.4 N m (20 % of the 2 N m limit), tanh scale 1 mrad/s.

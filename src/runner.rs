@@ -817,44 +817,23 @@ fn link_from(l: &LinkSpec) -> LinkParams<f64> {
     }
 }
 
-/// The lightweight one-link arm of `tests/feliu_friction.rs`: 1 m link of 0.1 kg,
-/// EI = 6.5 N m², 0.1 kg payload, rotor 0.1 kg m², 1 % modal damping, horizontal plane.
-fn feliu_light_arm() -> ArmData {
+/// A preset's parameters as scenario arm data at `path` (friction comes from the scenario).
+fn preset_arm<const L: usize>(p: FlexibleArmParams<f64, L>, path: &'static str) -> ArmData {
     ArmData {
-        path: "plant",
-        links: vec![LinkParams {
-            length_m: 1.0,
-            density_kg_m: 0.1,
-            mass_kg: 0.1,
-            com_m: 0.5,
-            inertia_kgm2: 0.1 / 3.0,
-            flexural_rigidity_nm2: 6.5,
-            hub_mass_kg: 0.0,
-            hub_inertia_kgm2: 0.1,
-        }],
-        payload_mass_kg: 0.1,
-        payload_inertia_kgm2: 0.0,
-        gravity_m_s2: 0.0,
-        damping: ModalDamping::Ratio(0.01),
+        path,
+        links: p.links.to_vec(),
+        payload_mass_kg: p.payload_mass_kg,
+        payload_inertia_kgm2: p.payload_inertia_kgm2,
+        gravity_m_s2: p.gravity_m_s2,
+        damping: p.damping,
         friction: Vec::new(),
     }
 }
 
 fn resolve_arm(spec: &FlexibleArmSpec, path: &'static str) -> Result<ArmData, ScenarioError> {
     let mut d = match spec.preset.as_deref() {
-        Some("de_luca_siciliano") => {
-            let p = FlexibleArmParams::<f64, 2>::de_luca_siciliano();
-            ArmData {
-                path,
-                links: p.links.to_vec(),
-                payload_mass_kg: p.payload_mass_kg,
-                payload_inertia_kgm2: p.payload_inertia_kgm2,
-                gravity_m_s2: p.gravity_m_s2,
-                damping: p.damping,
-                friction: Vec::new(),
-            }
-        }
-        Some("feliu_light_arm") => feliu_light_arm(),
+        Some("de_luca_siciliano") => preset_arm(FlexibleArmParams::de_luca_siciliano(), path),
+        Some("feliu_light_arm") => preset_arm(FlexibleArmParams::feliu_light_arm(), path),
         Some(other) => {
             return Err(err(
                 format!("{path}.preset"),

@@ -14,9 +14,7 @@ use flex_ctrl::laws::feliu_nested_loops::{
 };
 use flex_ctrl::ControlLaw;
 use flex_dyn::friction::{Friction, JointFriction, WithFriction};
-use flex_dyn::models::flexible_link::{
-    FlexibleArmParams, FlexibleLinkArm, LinkParams, ModalDamping,
-};
+use flex_dyn::models::flexible_link::{FlexibleArmParams, FlexibleLinkArm};
 use flex_dyn::nalgebra::SVector;
 use flex_dyn::{Method, Plant, State};
 use flexarm::closed_loop::{run, LoopTiming, Trace};
@@ -44,24 +42,7 @@ const SUBSTEPS: usize = 8;
 /// at the tip, rotor inertia 0.1 kg m², 1 % modal damping, horizontal plane (no gravity).
 /// First clamped mode 12.56 rad/s (2.0 Hz), second 131 rad/s.
 fn arm() -> Arm {
-    let link = LinkParams {
-        length_m: 1.0,
-        density_kg_m: 0.1,
-        mass_kg: 0.1,
-        com_m: 0.5,
-        inertia_kgm2: 0.1 / 3.0,
-        flexural_rigidity_nm2: 6.5,
-        hub_mass_kg: 0.0,
-        hub_inertia_kgm2: 0.1,
-    };
-    Arm::new(FlexibleArmParams {
-        links: [link],
-        payload_mass_kg: 0.1,
-        payload_inertia_kgm2: 0.0,
-        gravity_m_s2: 0.0,
-        damping: ModalDamping::Ratio(0.01),
-    })
-    .expect("valid arm")
+    Arm::new(FlexibleArmParams::feliu_light_arm()).expect("valid arm")
 }
 
 fn plant(coulomb_nm: f64) -> Plant3 {

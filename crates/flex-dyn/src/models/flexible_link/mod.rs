@@ -100,6 +100,32 @@ impl<T: RealField + Copy> FlexibleArmParams<T, 2> {
     }
 }
 
+impl<T: RealField + Copy> FlexibleArmParams<T, 1> {
+    /// The lightweight one-link arm of the Feliu–Rattan–Brown friction experiment
+    /// (`tests/feliu_friction.rs`; the paper gives no arm data, docs/paper-notes.md): 1 m
+    /// aluminium-strip-like link of 0.1 kg (uniform, ρ = 0.1 kg/m), EI = 6.5 N m², no hub mass,
+    /// rotor 0.1 kg m², 0.1 kg point payload, 1 % modal damping, horizontal plane.
+    pub fn feliu_light_arm() -> Self {
+        let c = |x: f64| nalgebra::convert::<f64, T>(x);
+        Self {
+            links: [LinkParams {
+                length_m: c(1.0),
+                density_kg_m: c(0.1),
+                mass_kg: c(0.1),
+                com_m: c(0.5),
+                inertia_kgm2: c(0.1 / 3.0),
+                flexural_rigidity_nm2: c(6.5),
+                hub_mass_kg: c(0.0),
+                hub_inertia_kgm2: c(0.1),
+            }],
+            payload_mass_kg: c(0.1),
+            payload_inertia_kgm2: c(0.0),
+            gravity_m_s2: c(0.0),
+            damping: ModalDamping::Ratio(c(0.01)),
+        }
+    }
+}
+
 /// The Gram matrix of link i's mass distribution over the basis (1, x, φ_1 … φ_M) — its own
 /// distributed mass plus the point mass at its tip (the next hub, or the payload):
 /// `[[m, m d, vᵀ], [m d, J_o, wᵀ], [v, w, Φ]]`. M(q) and c(q, q̇) are quadratic forms of it.
