@@ -1,6 +1,6 @@
 //! Per-model cost on the step path: one dynamics evaluation (M, bias, Cholesky solve), one RK4
-//! step and one semi-implicit Euler step, in f64 and f32. Seeded states; timing only here,
-//! never in tests. `cargo bench --bench models`.
+//! step, one semi-implicit Euler step and one implicit-friction IMEX step, in f64 and f32.
+//! Seeded states; timing only here, never in tests. `cargo bench --bench models`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use flexarm::dyn_core::models::elastic_joint::{SingleLinkElasticJoint, TwoLinkElasticJoint};
@@ -59,6 +59,18 @@ where
             )
         })
     });
+    g.bench_function("imex_friction_step", |b| {
+        b.iter(|| {
+            integrate(
+                black_box(plant),
+                Method::ImexFriction,
+                black_box(&s),
+                black_box(&u),
+                dt,
+                1,
+            )
+        })
+    });
     g.finish();
 }
 
@@ -91,6 +103,19 @@ fn models(c: &mut Criterion) {
         bench_plant(c, "flexible_link_2x2/f64", &a64);
         bench_plant(c, "flexible_link_2x2/f32", &a32);
     }
+    // The Feliu one-link arm with tanh Coulomb friction on the joint: the plant the IMEX
+    // step is for (friction implicit; the other plants have none, so there it is its
+    // explicit six-stage part).
+    bench_plant(
+        c,
+        "feliu_friction_arm/f64",
+        &flexarm::experiments::feliu_plant::<f64>(),
+    );
+    bench_plant(
+        c,
+        "feliu_friction_arm/f32",
+        &flexarm::experiments::feliu_plant::<f32>(),
+    );
 }
 
 criterion_group!(benches, models);

@@ -64,9 +64,13 @@ use flex_dyn::{integrate, Method, Plant, State};
 pub const FLEXIBLE_ARM_SUBSTEPS: usize = 1;
 /// RK4 sub-steps per period of the two-segment (seed 002) loops: within 1.2e-9 with one.
 pub const TWO_SEGMENT_SUBSTEPS: usize = 1;
-/// RK4 sub-steps per period of the one-link arm with tanh Coulomb friction (Feliu loops): the
-/// friction slope F_c/v_s makes the plant stiff near stick; 8 keep both laws' runs within
-/// 5.2e-8 of the converged run (4 leave the joint PD's at 1.6e-6, 1 at 3.2e-5).
+/// RK4 sub-steps per period of the one-link arm with tanh Coulomb friction (Feliu loops): 8
+/// keep both laws' runs within 5.2e-8 of the converged run (4 leave the joint PD's at 1.6e-6,
+/// 1 at 3.2e-5). What needs them is resolving the friction's sign change, not its stiffness:
+/// from rest the joint crosses the tanh band (a few v_s = 1 mrad/s) in ≈ 60 µs, a fraction of
+/// the period, and no fixed 1 ms step of any order gets that impulse right. The L-stable
+/// implicit-friction step ([`Method::ImexFriction`]), stable at any F_c/v_s, is as far off at
+/// 1 sub-step (2.5e-5) and needs 8 as well (`tests/substep_convergence.rs`).
 pub const FRICTION_ARM_SUBSTEPS: usize = 8;
 /// RK4 sub-steps per period of the seed 004 elastic-joint loops: within 1.5e-8 with one.
 pub const ELASTIC_JOINT_SUBSTEPS: usize = 1;
@@ -229,6 +233,10 @@ pub trait Experiment {
     fn substeps(&self) -> usize;
     /// Changes the plant integration sub-steps per control period (for convergence studies).
     fn set_substeps(&mut self, substeps: usize);
+    /// The plant integration method.
+    fn method(&self) -> Method;
+    /// Changes the plant integration method (for convergence studies).
+    fn set_method(&mut self, method: Method);
 }
 
 impl<T, P, L, const N: usize, const U: usize> Experiment for ClosedLoop<T, P, L, N, U>
@@ -260,6 +268,12 @@ where
     }
     fn set_substeps(&mut self, substeps: usize) {
         self.substeps = substeps;
+    }
+    fn method(&self) -> Method {
+        self.method
+    }
+    fn set_method(&mut self, method: Method) {
+        self.method = method;
     }
 }
 

@@ -31,6 +31,9 @@ use flex_ctrl::trajectory::{
 };
 use flex_ctrl::{ControlLaw, TorqueLimits};
 use flex_dyn::friction::{Friction, JointFriction, WithFriction};
+use flex_dyn::integrate::imex::{
+    stage_stiffness, STAGE_STIFFNESS_RATING as IMEX_STAGE_STIFFNESS_RATING,
+};
 use flex_dyn::models::elastic_joint::{
     ElasticJointRobot, JointParams, PendulumLink, PlanarLinkParams, PlanarTwoLink, RigidLinks,
     SingleLinkElasticJoint, TwoLinkElasticJoint,
@@ -200,6 +203,7 @@ impl Setup {
             method: match s.integrator {
                 Integrator::Rk4 => Method::Rk4,
                 Integrator::SemiImplicitEuler => Method::SemiImplicitEuler,
+                Integrator::ImexFriction => Method::ImexFriction,
             },
             band: s.metrics.settling_band,
             sensors: s.sensors.clone(),
@@ -936,6 +940,7 @@ fn build_arm<const L: usize, const N: usize>(d: &ArmData) -> Result<Arm<L, N>, S
 
 fn build_arm_plant<const L: usize, const N: usize>(
     d: &ArmData,
+    setup: &Setup,
 ) -> Result<ArmPlant<L, N>, ScenarioError> {
     let arm = build_arm::<L, N>(d)?;
     let mut joints = [JointFriction::none(); N];
@@ -957,7 +962,53 @@ fn build_arm_plant<const L: usize, const N: usize>(
             format!("{}, got {}", e.requirement, e.value),
         )
     })?;
-    Ok(WithFriction::new(arm, friction))
+    let plant = WithFriction::new(arm, friction);
+    if setup.method == Method::ImexFriction {
+        check_implicit_friction(&plant, d, setup)?;
+    }
+    Ok(plant)
+}
+
+/// What `integrator = "imex_friction"` needs: friction on one joint at most (it treats that
+/// one implicitly) and a stage stiffness inside the rating of its fixed Newton count.
+fn check_implicit_friction<const L: usize, const N: usize>(
+    plant: &ArmPlant<L, N>,
+    d: &ArmData,
+    setup: &Setup,
+) -> Result<(), ScenarioError> {
+    let active = plant
+        .friction()
+        .joints()
+        .iter()
+        .filter(|j| j.is_active())
+        .count();
+    if active > 1 {
+        return Err(err(
+            "integrator",
+            format!(
+                "\"imex_friction\" treats the friction of one joint implicitly, \
+                 but {}.joint_friction has friction on {active} joints; use \"rk4\" with sub-steps",
+                d.path
+            ),
+        ));
+    }
+    let h = setup.period_s / setup.substeps as f64;
+    let kappa = stage_stiffness(plant, &SVector::zeros(), h)
+        .map_err(|e| err("integrator", format!("{e}")))?;
+    if let Some(kappa) = kappa {
+        if kappa > IMEX_STAGE_STIFFNESS_RATING {
+            return Err(err(
+                "integrator",
+                format!(
+                    "\"imex_friction\" is rated for a stage stiffness γ h (M⁻¹)ᵢᵢ (b + F_c/v_s) \
+                     ≤ {IMEX_STAGE_STIFFNESS_RATING}, got {kappa:.3} for {}.joint_friction; \
+                     raise substeps or velocity_scale_rad_s",
+                    d.path
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn arm_names<const L: usize>() -> Vec<String> {
@@ -977,7 +1028,7 @@ fn deluca_siciliano<const L: usize, const N: usize>(
     plant: &ArmData,
     model: Option<&ArmData>,
 ) -> Result<SimResult, ScenarioError> {
-    let p = build_arm_plant::<L, N>(plant)?;
+    let p = build_arm_plant::<L, N>(plant, setup)?;
     let m = build_arm::<L, N>(model.unwrap_or(plant))?;
     let kp = vector::<L>("controller.kp", &c.kp)?;
     let kd = vector::<L>("controller.kd", &c.kd)?;
@@ -1020,7 +1071,7 @@ fn cheong_chung_youm(
     plant: &ArmData,
     model: Option<&ArmData>,
 ) -> Result<SimResult, ScenarioError> {
-    let p = build_arm_plant::<2, 6>(plant)?;
+    let p = build_arm_plant::<2, 6>(plant, setup)?;
     let m = build_arm::<2, 6>(model.unwrap_or(plant))?;
     let gains = CartesianGains {
         kp_n_m: vector::<2>("controller.kp_n_m", &c.kp_n_m)?,
@@ -1057,7 +1108,7 @@ fn feliu(
     model: Option<&ArmData>,
     nested: bool,
 ) -> Result<SimResult, ScenarioError> {
-    let p = build_arm_plant::<1, 3>(plant)?;
+    let p = build_arm_plant::<1, 3>(plant, setup)?;
     let model_data = model.unwrap_or(plant);
     let m = build_arm::<1, 3>(model_data)?;
     let limit = match &s.actuator {

@@ -190,6 +190,62 @@ fn too_large_a_step_breaks_the_hold() {
     );
 }
 
+/// The same 1 ms step as above with the friction implicit ([`Method::ImexFriction`]): the
+/// stage stiffness is γ·6.9 ≈ 1.7 (inside the Newton rating), the L-stable implicit part
+/// damps the stick mode instead of amplifying it, and one step per millisecond holds the
+/// joint like ten RK4 sub-steps do: within the net-torque creep bound throughout, and at the
+/// documented steady creep speed after 10 s.
+#[test]
+fn implicit_friction_holds_the_joint_in_one_step() {
+    use flex_dyn::integrate::imex::stage_stiffness;
+    let coulomb = 0.1;
+    let torque = 0.5 * coulomb;
+    let plant = arm_with_joint_friction(coulomb);
+    let kappa = stage_stiffness(&plant, &Vector2::zeros(), DT)
+        .expect("regular")
+        .expect("implicit friction on θ");
+    assert!(kappa > 1.0 && kappa < 30.0, "κ = {kappa}");
+    let bound = plant.friction().joints()[0]
+        .creep_velocity_bound(torque)
+        .expect("below breakaway");
+    let u = Vector1::new(torque);
+    let mut s = State::at_rest(Vector2::zeros());
+    let mut peak = 0.0f64;
+    for _ in 0..10_000 {
+        s = integrate(&plant, Method::ImexFriction, &s, &u, DT, 1).expect("regular");
+        peak = peak.max(s.qd[0].abs());
+    }
+    // The ringing margin of the ten-sub-step run (≈ 1.5 % above v_s·atanh(u/F_c)).
+    assert!(peak <= 1.03 * bound, "peak {peak} vs creep bound {bound}");
+    assert_close("steady creep speed", s.qd[0], bound, 1e-3, 0.0);
+}
+
+/// Away from stick (v_s = 1 rad/s: smooth friction) the IMEX step is fourth order: halving
+/// the step divides the error after 0.5 s of sliding by ≈ 2⁴.
+#[test]
+fn implicit_friction_step_is_fourth_order() {
+    let friction = Friction::on(0, joint(0.02, 0.1, 1.0)).expect("valid friction");
+    let plant = WithFriction::new(TwoSegmentArm::paper(), friction);
+    let u = Vector1::new(0.3);
+    let start = State::new(Vector2::new(0.1, 0.02), Vector2::new(0.5, -0.3));
+    let run = |method: Method, h: f64| {
+        let mut s = start;
+        for _ in 0..(0.5 / h).round() as usize {
+            s = integrate(&plant, method, &s, &u, h, 1).expect("regular");
+        }
+        s
+    };
+    let reference = run(Method::Rk4, 1e-5);
+    let error = |h: f64| {
+        let s = run(Method::ImexFriction, h);
+        (s.q - reference.q).norm() + (s.qd - reference.qd).norm()
+    };
+    let (coarse, fine) = (error(1e-2), error(5e-3));
+    let ratio = coarse / fine;
+    println!("IMEX errors {coarse:.3e} (h = 10 ms), {fine:.3e} (5 ms), ratio {ratio:.1}");
+    assert!((12.0..24.0).contains(&ratio), "ratio {ratio}");
+}
+
 #[test]
 fn above_breakaway_the_joint_accelerates() {
     let coulomb = 0.1;

@@ -311,6 +311,72 @@ fn feliu_nested_loop_beats_the_joint_pd_tenfold_against_friction() {
     assert_eq!(n.metrics.peak_torque, 2.0);
 }
 
+/// `integrator = "imex_friction"` (the joint friction implicit) at the shipped 8 sub-steps
+/// gives the RK4 run to within the sub-step convergence tolerance (both are converged; see
+/// tests/substep_convergence.rs for why 1 sub-step is not enough for either).
+#[test]
+fn feliu_with_the_implicit_friction_integrator_matches_rk4() {
+    let rk4 = run("feliu_joint_pd");
+    let imex = simulate_value(with(
+        value("feliu_joint_pd"),
+        "/integrator",
+        json!("imex_friction"),
+    ))
+    .expect("runs");
+    let largest = rk4
+        .q
+        .data
+        .iter()
+        .zip(&imex.q.data)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    println!("feliu_joint_pd: RK4 vs IMEX, 8 sub-steps: max |Δq| = {largest:.3e}");
+    assert!(largest > 0.0 && largest < 1e-6, "{largest:e}");
+}
+
+#[test]
+fn rule_imex_friction_needs_one_frictional_joint_and_a_rated_stiffness() {
+    let ds_imex = with(ds(), "/integrator", json!("imex_friction"));
+    let two_joints = with(
+        ds_imex.clone(),
+        "/plant/joint_friction",
+        json!([
+            {"viscous_nms_per_rad": 0.0, "coulomb_nm": 0.1, "velocity_scale_rad_s": 0.01},
+            {"viscous_nms_per_rad": 0.0, "coulomb_nm": 0.1, "velocity_scale_rad_s": 0.01}
+        ]),
+    );
+    let (p, m) = rejects(two_joints);
+    assert_eq!(p, "integrator");
+    assert!(
+        m.contains("2 joints") && m.contains("plant.joint_friction"),
+        "{m}"
+    );
+    // One sub-step with v_s = 1e-5: κ = γ h (M⁻¹)₁₁ F_c / v_s ≈ 100, past the rating of 30.
+    let feliu = with(
+        value("feliu_joint_pd"),
+        "/integrator",
+        json!("imex_friction"),
+    );
+    let stiff = with(
+        with(feliu.clone(), "/substeps", json!(1)),
+        "/plant/joint_friction/0/velocity_scale_rad_s",
+        json!(1e-5),
+    );
+    let (p, m) = rejects(stiff);
+    assert_eq!(p, "integrator");
+    assert!(
+        m.contains("≤ 30") && m.contains("velocity_scale_rad_s"),
+        "{m}"
+    );
+    // The shipped v_s at one sub-step is inside the rating (κ ≈ 1) and runs.
+    assert!(simulate_value(with(
+        with(feliu, "/substeps", json!(1)),
+        "/duration_s",
+        json!(0.1)
+    ))
+    .is_ok());
+}
+
 // ------------------------------------------- Taghirad–Khosravi (seed 004) elastic joints
 
 /// The norms of tests/taghirad_khosravi_composite.rs, on the samples that test records

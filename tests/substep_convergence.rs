@@ -4,6 +4,7 @@
 //! sub-steps per period (which is itself within 1e-11 of a 256-sub-step run). The full sweep
 //! over 1, 2, 4, … sub-steps is `cargo run --release --example substep_convergence`.
 
+use flex_dyn::Method;
 use flexarm::experiments::{by_name, Experiment, NAMES};
 
 const STEPS: usize = 3000;
@@ -62,4 +63,25 @@ fn the_friction_loops_need_their_substeps() {
     let (dq, _) = deviation(&one, &reference);
     println!("feliu_joint_pd, 1 sub-step: max |Δq| = {dq:.3e}");
     assert!(dq > 10.0 * POSITION_TOLERANCE, "{dq}");
+}
+
+#[test]
+fn implicit_friction_does_not_remove_the_friction_loops_substeps() {
+    // The implicit-friction IMEX step is stable at any friction slope, but one step per 1 ms
+    // period is still ≈ 2.5e-5 off for the joint PD (the breakaway from rest crosses the
+    // tanh band in ≈ 60 µs, inside one period): the sub-steps are for resolving the sign
+    // change, not for stability. With 8 sub-steps it converges like RK4.
+    let mut exp = by_name("feliu_joint_pd").expect("known experiment");
+    let reference = run(exp.as_mut(), REFERENCE_SUBSTEPS);
+    exp.set_method(Method::ImexFriction);
+    let one = run(exp.as_mut(), 1);
+    let eight = run(exp.as_mut(), 8);
+    let (dq_one, _) = deviation(&one, &reference);
+    let (dq_eight, dqd_eight) = deviation(&eight, &reference);
+    println!("feliu_joint_pd, IMEX: 1 sub-step {dq_one:.3e}, 8 sub-steps {dq_eight:.3e}");
+    assert!(dq_one > 10.0 * POSITION_TOLERANCE, "{dq_one}");
+    assert!(
+        dq_eight <= POSITION_TOLERANCE && dqd_eight <= RATE_TOLERANCE,
+        "{dq_eight} {dqd_eight}"
+    );
 }

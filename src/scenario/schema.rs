@@ -85,6 +85,9 @@ pub enum Integrator {
     Rk4,
     /// Semi-implicit (symplectic) Euler.
     SemiImplicitEuler,
+    /// Implicit–explicit ARK4(3)6L[2]SA: the joint friction implicitly (stable at any
+    /// friction slope), the rest explicitly (`flex_dyn::Method::ImexFriction`).
+    ImexFriction,
 }
 
 /// Initial state; missing vectors are zero.

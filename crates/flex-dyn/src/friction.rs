@@ -68,6 +68,23 @@ impl<T: RealField + Copy> JointFriction<T> {
         viscous + self.coulomb_nm * crate::fixed_cost::tanh(qd / self.velocity_scale_rad_s)
     }
 
+    /// Force and slope `(F(q̇), ∂F/∂q̇)` from one `tanh`: `∂F/∂q̇ = b + (F_c / v_s)(1 − tanh²)`.
+    /// The Newton iteration of an implicit step needs both.
+    #[inline]
+    pub fn force_and_slope(&self, qd: T) -> (T, T) {
+        let t = crate::fixed_cost::tanh(qd / self.velocity_scale_rad_s);
+        (
+            self.viscous_nms_per_rad * qd + self.coulomb_nm * t,
+            self.viscous_nms_per_rad
+                + self.coulomb_nm / self.velocity_scale_rad_s * (T::one() - t * t),
+        )
+    }
+
+    /// Whether this coordinate has any friction (`b > 0` or `F_c > 0`).
+    pub fn is_active(&self) -> bool {
+        self.viscous_nms_per_rad > T::zero() || self.coulomb_nm > T::zero()
+    }
+
     /// Largest slope `∂F/∂q̇ = b + F_c / v_s` (at `q̇ = 0`), N·m·s/rad: the damping that sets
     /// the step-size limit of an explicit integrator.
     pub fn peak_slope(&self) -> T {
@@ -179,12 +196,36 @@ impl<T: RealField + Copy, const N: usize> Friction<T, N> {
 pub struct WithFriction<T, P, const N: usize> {
     plant: P,
     friction: Friction<T, N>,
+    /// The one coordinate with friction, if exactly one has any: the friction an IMEX step
+    /// ([`Method::ImexFriction`](crate::Method::ImexFriction)) treats implicitly.
+    implicit: Option<usize>,
 }
 
 impl<T: RealField + Copy, P, const N: usize> WithFriction<T, P, N> {
     /// Attaches `friction` (already validated) to `plant`.
     pub fn new(plant: P, friction: Friction<T, N>) -> Self {
-        Self { plant, friction }
+        let mut active = friction
+            .joints
+            .iter()
+            .enumerate()
+            .filter(|(_, j)| j.is_active());
+        let implicit = match (active.next(), active.next()) {
+            (Some((i, _)), None) => Some(i),
+            _ => None,
+        };
+        Self {
+            plant,
+            friction,
+            implicit,
+        }
+    }
+
+    /// The coordinate whose friction [`Method::ImexFriction`](crate::Method::ImexFriction)
+    /// treats implicitly: `Some(i)` when coordinate `i` is the only one with friction. With
+    /// friction on several coordinates it is `None` and the IMEX method treats all of it
+    /// explicitly (no better than RK4 against stiff friction; use RK4 sub-steps then).
+    pub fn implicit_coordinate(&self) -> Option<usize> {
+        self.implicit
     }
 
     /// The wrapped plant.
@@ -270,5 +311,33 @@ where
     ) -> Result<SVector<T, N>, DynamicsError> {
         self.plant
             .forward_dynamics_with_extra(q, qd, u, &(self.friction.forces(qd) + extra))
+    }
+
+    fn implicit_friction(&self) -> Option<(usize, JointFriction<T>)> {
+        let i = self.implicit?;
+        self.friction.joints.get(i).map(|joint| (i, *joint))
+    }
+
+    // With one frictional coordinate the explicit part is the wrapped plant alone; otherwise
+    // all friction stays explicit.
+    fn explicit_forward_dynamics(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        u: &SVector<T, U>,
+    ) -> Result<SVector<T, N>, DynamicsError> {
+        if self.implicit.is_some() {
+            self.plant.forward_dynamics(q, qd, u)
+        } else {
+            self.forward_dynamics(q, qd, u)
+        }
+    }
+
+    fn inverse_mass_column(
+        &self,
+        q: &SVector<T, N>,
+        index: usize,
+    ) -> Result<SVector<T, N>, DynamicsError> {
+        self.plant.inverse_mass_column(q, index)
     }
 }

@@ -1,5 +1,7 @@
 //! Fixed-step integrators: the same operations every step, whatever the state.
 
+pub mod imex;
+
 use crate::{DynamicsError, Plant, State};
 use nalgebra::{RealField, SVector};
 
@@ -13,6 +15,11 @@ pub enum Method {
     /// Semi-implicit (symplectic) Euler: `q̇ ← q̇ + h q̈(q, q̇)`, then `q ← q + h q̇`; one
     /// evaluation per sub-step, bounded energy error for conservative plants.
     SemiImplicitEuler,
+    /// Implicit–explicit additive Runge–Kutta ARK4(3)6L\[2\]SA ([`imex`]): the plant's
+    /// [`implicit_friction`](Plant::implicit_friction) implicitly (L-stable), everything else
+    /// explicitly; fourth order, six explicit evaluations per sub-step. For stiff joint
+    /// friction, which RK4 can only meet with sub-steps.
+    ImexFriction,
 }
 
 // Both sub-steps are `#[inline(always)]`: inlined into the sub-step loop, the stage states stay
@@ -109,6 +116,11 @@ where
         Method::SemiImplicitEuler => {
             for _ in 0..n {
                 s = euler_substep(plant, &s, u, h)?;
+            }
+        }
+        Method::ImexFriction => {
+            for _ in 0..n {
+                s = imex::imex_substep(plant, &s, u, h)?;
             }
         }
     }

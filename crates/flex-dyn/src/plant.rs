@@ -1,5 +1,6 @@
 //! The plant abstraction every model implements.
 
+use crate::friction::JointFriction;
 use crate::DynamicsError;
 use nalgebra::{RealField, SMatrix, SVector};
 
@@ -122,6 +123,45 @@ pub trait Plant<T: RealField + Copy, const N: usize, const U: usize> {
         let (mass, bias) = self.mass_and_bias(q, qd);
         let rhs = self.input_map(q) * u - bias - extra;
         solve_spd(&mass, &rhs)
+    }
+
+    /// The friction force an implicit–explicit integrator ([`Method::ImexFriction`]) treats
+    /// implicitly: `Some((i, f))` when the dissipative forces contain `f(q̇ᵢ)` (viscous plus
+    /// regularized Coulomb, monotone in `q̇ᵢ`) on coordinate `i` and on no other coordinate.
+    /// Default `None`: nothing stiff, and the IMEX method is then its explicit part alone.
+    ///
+    /// [`Method::ImexFriction`]: crate::Method::ImexFriction
+    fn implicit_friction(&self) -> Option<(usize, JointFriction<T>)> {
+        None
+    }
+
+    /// Forward dynamics without the [`implicit_friction`](Plant::implicit_friction) force
+    /// (all of it when there is none): the explicit part of an IMEX step.
+    fn explicit_forward_dynamics(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        u: &SVector<T, U>,
+    ) -> Result<SVector<T, N>, DynamicsError> {
+        self.forward_dynamics(q, qd, u)
+    }
+
+    /// Column `index` of the inverse mass matrix, `M(q)⁻¹ eᵢ`: how a generalized force on
+    /// coordinate `index` accelerates every coordinate (an IMEX step needs it for the
+    /// friction it treats implicitly). An `index ≥ N` gives the zero vector.
+    ///
+    /// # Errors
+    /// [`DynamicsError::MassMatrixNotPositiveDefinite`] as [`solve_spd`].
+    fn inverse_mass_column(
+        &self,
+        q: &SVector<T, N>,
+        index: usize,
+    ) -> Result<SVector<T, N>, DynamicsError> {
+        let mut unit = SVector::<T, N>::zeros();
+        if let Some(e) = unit.get_mut(index) {
+            *e = T::one();
+        }
+        solve_spd(&self.mass_matrix(q), &unit)
     }
 }
 
