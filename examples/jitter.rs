@@ -19,9 +19,74 @@ use std::time::Instant;
 /// Control periods between restarts of the experiment (its first 3 s).
 const RUN_STEPS: usize = 3000;
 
-fn percentile(sorted: &[u64], p: f64) -> u64 {
-    let k = ((sorted.len() as f64 - 1.0) * p).round() as usize;
-    sorted[k.min(sorted.len() - 1)]
+/// Step times below this many nanoseconds go into 1 ns buckets; longer ones into a list.
+const BUCKETS: usize = 16_384;
+
+/// The step-time distribution, recorded without disturbing the steps it times: 1 ns buckets
+/// (64 KiB of counters, resident in cache after the first touch) instead of one slot per step
+/// (8 MB for 10⁶ steps, where every 512th write crosses into a new page and costs a TLB miss —
+/// a page walk under nested paging — inside the next timed step). Times of 16 µs and more,
+/// rare, go to a list reserved before timing starts.
+struct StepTimes {
+    buckets: Vec<u32>,
+    long: Vec<u64>,
+    count: u64,
+    sum: u128,
+}
+
+impl StepTimes {
+    fn new(long_capacity: usize) -> Self {
+        // Written through (not just zero-allocated) so every page is mapped before timing.
+        let mut buckets = vec![1u32; BUCKETS];
+        buckets.iter_mut().for_each(|b| *b = 0);
+        let mut long = Vec::with_capacity(long_capacity);
+        long.extend(std::iter::repeat(0).take(long_capacity));
+        long.clear();
+        Self {
+            buckets,
+            long,
+            count: 0,
+            sum: 0,
+        }
+    }
+
+    #[inline]
+    fn record(&mut self, ns: u64) {
+        self.count += 1;
+        self.sum += u128::from(ns);
+        match self.buckets.get_mut(ns as usize) {
+            Some(b) => *b += 1,
+            None => self.long.push(ns),
+        }
+    }
+
+    /// The step time at rank `p` (0–1) of the sorted times.
+    fn percentile(&self, p: f64) -> u64 {
+        let rank = ((self.count as f64 - 1.0) * p).round() as u64;
+        let mut seen = 0u64;
+        for (ns, &n) in self.buckets.iter().enumerate() {
+            seen += u64::from(n);
+            if seen > rank {
+                return ns as u64;
+            }
+        }
+        let mut long = self.long.clone();
+        long.sort_unstable();
+        let k = (rank - seen) as usize;
+        long[k.min(long.len() - 1)]
+    }
+
+    fn max(&self) -> u64 {
+        self.long
+            .iter()
+            .copied()
+            .max()
+            .unwrap_or_else(|| self.buckets.iter().rposition(|&n| n > 0).unwrap_or(0) as u64)
+    }
+
+    fn over(&self, budget_ns: u64) -> usize {
+        self.long.iter().filter(|&&t| t > budget_ns).count()
+    }
 }
 
 fn main() {
@@ -43,10 +108,8 @@ fn main() {
             exp.reset();
         }
     }
-    // Filled with a non-zero value so every page of the buffer is written (mapped) here, not
-    // by a page fault between two timed steps (a zeroed allocation is mapped lazily).
-    let mut ns = vec![u64::MAX; steps];
-    for (i, slot) in ns.iter_mut().enumerate() {
+    let mut times = StepTimes::new(steps.min(1 << 20));
+    for i in 0..steps {
         if i % RUN_STEPS == 0 {
             // Back to the start, outside the timed window: every timed step is in the
             // experiment's first 3 s (motion and settling), not in the rest after it.
@@ -54,22 +117,19 @@ fn main() {
         }
         let t0 = Instant::now();
         let ok = exp.step();
-        *slot = t0.elapsed().as_nanos() as u64;
+        times.record(t0.elapsed().as_nanos() as u64);
         if !ok {
             restarts += 1;
             exp.reset();
         }
     }
-    let over_1khz = ns.iter().filter(|&&t| t > 1_000_000).count();
-    let over_10khz = ns.iter().filter(|&&t| t > 100_000).count();
-    let mean = ns.iter().sum::<u64>() as f64 / steps as f64;
-    ns.sort_unstable();
     let (p50, p99, p999) = (
-        percentile(&ns, 0.5),
-        percentile(&ns, 0.99),
-        percentile(&ns, 0.999),
+        times.percentile(0.5),
+        times.percentile(0.99),
+        times.percentile(0.999),
     );
-    let max = ns[steps - 1];
+    let mean = times.sum as f64 / times.count as f64;
+    let (over_1khz, over_10khz, max) = (times.over(1_000_000), times.over(100_000), times.max());
     let out = serde_json::json!({
         "experiment": name,
         "steps": steps,
