@@ -36,11 +36,13 @@ struct StepTimes {
 
 impl StepTimes {
     fn new(long_capacity: usize) -> Self {
-        // Written through (not just zero-allocated) so every page is mapped before timing.
+        // Written through (not zero-allocated, which maps lazily) so every page is mapped
+        // before timing.
         let mut buckets = vec![1u32; BUCKETS];
         buckets.iter_mut().for_each(|b| *b = 0);
-        let mut long = Vec::with_capacity(long_capacity);
-        long.extend(std::iter::repeat(0).take(long_capacity));
+        // Filled with a non-zero value (a zeroed allocation is mapped lazily), then emptied:
+        // the capacity stays, its pages mapped.
+        let mut long = vec![u64::MAX; long_capacity];
         long.clear();
         Self {
             buckets,
