@@ -1,18 +1,30 @@
 """flexarm — dynamics and control of flexible robot arms, from Python.
 
 >>> import flexarm
->>> result = flexarm.simulate("scenarios/deluca_siciliano_pd.toml")   # doctest: +SKIP
->>> result.q.shape, result.metrics.max_error                           # doctest: +SKIP
+>>> result = flexarm.simulate("deluca_siciliano_eq8")   # doctest: +SKIP
+>>> result.q.shape, result.metrics.max_error           # doctest: +SKIP
+
+``simulate`` takes a shipped scenario's name (``flexarm.shipped_scenarios()`` lists them), a
+path to a .toml/.json file, a dict, or TOML/JSON text.
 
 The simulation runs in Rust (the ``flexarm`` crate) with the GIL released; results are numpy
-arrays. See :func:`simulate`, :func:`simulate_many`, :func:`load_scenario`, :func:`plot` and
-``python -m flexarm --help``.
+arrays. See :func:`simulate`, :func:`simulate_many`, :func:`load_scenario`,
+:func:`shipped_scenarios`, :func:`plot` and ``python -m flexarm --help``.
 """
 
 from __future__ import annotations
 
 from . import _native
-from ._core import Metrics, Result, Scenario, load_scenario, simulate, simulate_many
+from ._core import (
+    Metrics,
+    Result,
+    Scenario,
+    load_scenario,
+    shipped_scenarios,
+    shipped_scenarios_dir,
+    simulate,
+    simulate_many,
+)
 from ._errors import FlexarmError, ScenarioError, SimulationError
 from .plotting import plot
 
@@ -28,6 +40,8 @@ __all__ = [
     "__version__",
     "load_scenario",
     "plot",
+    "shipped_scenarios",
+    "shipped_scenarios_dir",
     "simulate",
     "simulate_many",
 ]

@@ -9,13 +9,14 @@ import sys
 from pathlib import Path
 from typing import List, Optional, Sequence
 
-from ._core import load_scenario, simulate
+from ._core import _NAME, load_scenario, shipped_scenarios_dir, simulate
 from ._errors import FlexarmError
 
 
 def find_scenarios_dir(given: Optional[str] = None) -> Path:
     """The ``scenarios/`` folder: ``given``, else ``$FLEXARM_SCENARIOS``, else the first
-    ``scenarios/`` found from the current directory upwards."""
+    ``scenarios/`` found from the current directory upwards (a checkout), else the scenarios
+    shipped inside the installed package."""
     if given:
         return Path(given)
     env = os.environ.get("FLEXARM_SCENARIOS")
@@ -26,8 +27,12 @@ def find_scenarios_dir(given: Optional[str] = None) -> Path:
         candidate = folder / "scenarios"
         if candidate.is_dir():
             return candidate
+    shipped = shipped_scenarios_dir()
+    if shipped.is_dir():
+        return shipped
     raise FileNotFoundError(
-        "no scenarios/ folder here or above; pass --dir or set FLEXARM_SCENARIOS"
+        f"no scenarios/ folder here or above and none shipped at {shipped}; "
+        "pass --dir or set FLEXARM_SCENARIOS"
     )
 
 
@@ -54,7 +59,11 @@ def describe(path: Path) -> str:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    result = simulate(Path(args.scenario))
+    # Any path stays a path (whatever its suffix); a bare word such as deluca_siciliano_eq30
+    # goes to simulate as a string, which reads it as a shipped scenario's name (or the file of
+    # that name, if there is one) and lists the known names when it is unknown.
+    scenario = args.scenario if _NAME.fullmatch(args.scenario) else Path(args.scenario)
+    result = simulate(scenario)
     summary = result.summary()
     print(json.dumps(summary, indent=2))
     if args.json:
@@ -98,19 +107,22 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m flexarm", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
 
-    run = sub.add_parser("run", help="simulate one scenario file")
-    run.add_argument("scenario", help="path to a .toml or .json scenario")
+    run = sub.add_parser("run", help="simulate one scenario file or shipped scenario")
+    run.add_argument("scenario", help="path to a .toml or .json scenario, or a shipped "
+                     "scenario's name (see `list`)")
     run.add_argument("--plot", metavar="PNG", help="write the figure here")
     run.add_argument("--json", metavar="FILE", help="write metrics and divergence here")
     run.add_argument("--out", metavar="FILE", help="write the arrays (.npz or .csv)")
     run.set_defaults(func=_cmd_run)
 
     lst = sub.add_parser("list", help="list the shipped scenarios")
-    lst.add_argument("--dir", help="scenario folder (default: ./scenarios or above)")
+    lst.add_argument("--dir", help="scenario folder (default: ./scenarios or above, else "
+                     "the shipped ones)")
     lst.set_defaults(func=_cmd_list)
 
     val = sub.add_parser("validate", help="run every paper experiment against the paper")
-    val.add_argument("--dir", help="scenario folder (default: ./scenarios or above)")
+    val.add_argument("--dir", help="scenario folder (default: ./scenarios or above, else "
+                     "the shipped ones)")
     val.add_argument("--report", metavar="MD", help="write a Markdown table (and plots)")
     val.add_argument("--json", metavar="FILE", help="write the rows as a JSON list")
     val.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import concurrent.futures as cf
+import importlib.resources
 import json
 import math
 import os
+import re
 import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -21,8 +23,14 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on 3.9/3.10 only
     import tomli as tomllib
 
-#: What :func:`simulate` accepts: a dict, a path to a .toml/.json file, or TOML/JSON text.
+#: What :func:`simulate` accepts: a dict, a path to a .toml/.json file, the name of a shipped
+#: scenario (``"deluca_siciliano_eq30"``), or TOML/JSON text.
 Scenario = Union[Mapping[str, Any], str, "os.PathLike[str]"]
+
+# A shipped scenario's name: one bare word (letters, digits, ``_``, ``-``). Such a string is
+# never a scenario as TOML (a key needs ``= value``) or JSON (a scenario is an object), so
+# reading it as a name takes nothing away from the text forms.
+_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_-]*")
 
 _ARRAYS = ("t", "q", "qd", "u", "tip", "reference", "error", "energy")
 
@@ -174,6 +182,42 @@ def _check_finite(value: Any, path: str) -> Any:
     raise ScenarioError(f"{path or '<root>'}: {message}", path, message)
 
 
+def shipped_scenarios_dir() -> Path:
+    """The folder of the scenario files shipped inside the package (``flexarm/scenarios``,
+    one per paper experiment); the checkout's top-level ``scenarios/`` links to it."""
+    # The package holds a compiled extension, so it is always installed as files on disk (an
+    # extension cannot be imported from a zip): the resource is a real directory.
+    return Path(str(importlib.resources.files("flexarm") / "scenarios"))
+
+
+def shipped_scenarios() -> Dict[str, Path]:
+    """The scenarios shipped with flexarm, name (the file stem) → file, sorted by name; each
+    name is accepted by :func:`simulate` and :func:`load_scenario`."""
+    return {p.stem: p for p in sorted(shipped_scenarios_dir().glob("*.toml")) if p.is_file()}
+
+
+def _shipped_file(name: str) -> Path:
+    """The file of the shipped scenario ``name``, else a ScenarioError listing the names."""
+    known = shipped_scenarios()
+    if name in known:
+        return known[name]
+    message = (
+        f"unknown scenario name {name!r}: not one of the {len(known)} shipped scenarios "
+        f"({', '.join(known) or 'none found in ' + str(shipped_scenarios_dir())}; "
+        "`python -m flexarm list` describes them); a file path must end in .toml or .json"
+    )
+    raise ScenarioError(message, "", message)
+
+
+def _named_file(text: str) -> Optional[Path]:
+    """The file a bare word stands for: an existing file of that name (a suffix-less path,
+    which load_scenario has always read), else the shipped scenario of that name; None when
+    ``text`` is not a bare word."""
+    if _NAME.fullmatch(text) is None:
+        return None
+    return Path(text) if Path(text).is_file() else _shipped_file(text)
+
+
 def _looks_like_path(text: str) -> bool:
     return "\n" not in text and text.strip().lower().endswith((".toml", ".json"))
 
@@ -190,12 +234,15 @@ def _read_source(scenario: Scenario) -> "tuple[str, str, str]":
         text = path.read_text(encoding="utf-8")
         fmt = "json" if path.suffix.lower() == ".json" else "toml"
         return fmt, text, path.stem
+    named = _named_file(scenario) if isinstance(scenario, str) else None
+    if named is not None:
+        return "toml", named.read_text(encoding="utf-8"), named.stem
     if isinstance(scenario, str):
         fmt = "json" if scenario.lstrip().startswith("{") else "toml"
         return fmt, scenario, ""
     message = (
-        "a scenario is a dict, a path to a .toml/.json file or TOML/JSON text, "
-        f"got {type(scenario).__name__}"
+        "a scenario is a dict, a path to a .toml/.json file, a shipped scenario's name or "
+        f"TOML/JSON text, got {type(scenario).__name__}"
     )
     raise ScenarioError(message, "", message)
 
@@ -204,8 +251,10 @@ def simulate(scenario: Scenario) -> Result:
     """Run one scenario and return its :class:`Result`.
 
     ``scenario`` is a dict (as in the TOML files), a path (``str`` or ``Path``) to a
-    ``.toml`` or ``.json`` file, or TOML / JSON text. The run itself happens in Rust with the
-    GIL released. Raises :class:`ScenarioError` (a ``ValueError`` naming the field) for an
+    ``.toml`` or ``.json`` file, the name of a shipped scenario (a bare word such as
+    ``"deluca_siciliano_eq30"``, see :func:`shipped_scenarios`; an unknown name raises
+    :class:`ScenarioError` listing the known ones), or TOML / JSON text. The run itself
+    happens in Rust with the GIL released. Raises :class:`ScenarioError` (a ``ValueError`` naming the field) for an
     invalid scenario and :class:`SimulationError` for a failed run; divergence is not an
     error (``result.diverged``).
     """
@@ -215,9 +264,10 @@ def simulate(scenario: Scenario) -> Result:
 
 
 def load_scenario(path: Union[str, "os.PathLike[str]"]) -> Dict[str, Any]:
-    """Read a ``.toml`` or ``.json`` scenario file into a dict (to edit and pass to
-    :func:`simulate`)."""
-    p = Path(path)
+    """Read a ``.toml`` or ``.json`` scenario file, or a shipped scenario given by name
+    (``"deluca_siciliano_eq30"``), into a dict (to edit and pass to :func:`simulate`)."""
+    named = _named_file(path) if isinstance(path, str) else None
+    p = named if named is not None else Path(path)
     text = p.read_text(encoding="utf-8")
     try:
         if p.suffix.lower() == ".json":
