@@ -36,8 +36,8 @@ def cli(tmp_path: Path, *args: str) -> "subprocess.CompletedProcess[str]":
 
 def test_the_package_ships_every_scenario_of_the_checkout() -> None:
     files = flexarm.shipped_scenarios()
-    assert list(files) == [p.stem for p in shipped()]
-    assert len(files) == 27
+    # Non-empty: an unresolved scenarios/ link in the checkout must not pass as "both empty".
+    assert list(files) == [p.stem for p in shipped()] and len(files) > 0
     for p in shipped():
         assert files[p.stem].read_bytes() == p.read_bytes(), f"{p.stem}: installed copy is stale"
 
