@@ -58,7 +58,7 @@ def run_cli(cli: Path, scenario: Path, out: Path) -> Dict[str, Any]:
 
 def small(base: Dict[str, Any], duration_s: float = 0.05) -> Dict[str, Any]:
     """A copy of ``base`` cut to ``duration_s`` (fast to run many times)."""
-    out = json.loads(json.dumps(base))
+    out: Dict[str, Any] = json.loads(json.dumps(base))
     out["duration_s"] = duration_s
     return out
 
