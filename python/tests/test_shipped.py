@@ -105,3 +105,15 @@ def test_run_with_an_unknown_name_fails_clearly(tmp_path: Path) -> None:
     assert NAME in run.stderr
     assert "Traceback" not in run.stderr
     assert main(["run", "nope"]) == 2
+
+
+def test_list_into_a_closed_pipe_is_quiet(tmp_path: Path) -> None:
+    # `python -m flexarm list | head -1`: the reader leaves after one line; the writer must
+    # neither print a BrokenPipeError traceback nor fail.
+    pipeline = subprocess.run(
+        f"'{sys.executable}' -m flexarm list | head -1", shell=True, capture_output=True,
+        text=True, cwd=tmp_path, env=outside(tmp_path))
+    assert pipeline.returncode == 0
+    assert len(pipeline.stdout.splitlines()) == 1
+    assert "Traceback" not in pipeline.stderr and "BrokenPipe" not in pipeline.stderr, \
+        pipeline.stderr
