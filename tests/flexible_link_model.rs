@@ -429,3 +429,179 @@ fn negative_or_non_finite_loads_and_damping_are_rejected() {
         "links[0].com_m: must be <= length_m, got 0.6"
     );
 }
+
+/// A one-link arm with every term of the one-link fast path switched on: the Feliu arm with
+/// gravity `g0` (9.81: a vertical plane), a hub mass, a payload inertia and M modes.
+fn one_link_arm<T: flex_dyn::nalgebra::RealField + Copy, const M: usize, const N: usize>(
+    g0: f64,
+) -> FlexibleLinkArm<T, 1, M, N> {
+    let c = |x: f64| flex_dyn::nalgebra::convert::<f64, T>(x);
+    let mut p = FlexibleArmParams::<T, 1>::feliu_light_arm();
+    p.gravity_m_s2 = c(g0);
+    p.payload_inertia_kgm2 = c(0.004);
+    p.links[0].hub_mass_kg = c(0.3);
+    FlexibleLinkArm::new(p).expect("valid")
+}
+
+/// Forward dynamics by the trait's default path, term by term: M from `mass_matrix`, the
+/// bias from the separate force methods (the generic link pass, not the one-link one), and
+/// `solve_spd` on the full M.
+fn reference_forward<T, P, const N: usize>(
+    arm: &P,
+    q: &SVector<T, N>,
+    qd: &SVector<T, N>,
+    u: &SVector<T, 1>,
+    extra: &SVector<T, N>,
+) -> SVector<T, N>
+where
+    T: flex_dyn::nalgebra::RealField + Copy,
+    P: Plant<T, N, 1>,
+{
+    let bias = arm.velocity_forces(q, qd)
+        + arm.dissipative_forces(q, qd)
+        + arm.elastic_forces(q)
+        + arm.gravity_forces(q);
+    let rhs = arm.input_map(q) * u - bias - extra;
+    flex_dyn::plant::solve_spd(&arm.mass_matrix(q), &rhs).expect("SPD")
+}
+
+/// A random one-link state at the arm's working range and beyond (θ over several turns,
+/// tip deflections of several cm, fast rates: the Coriolis terms matter), a torque and an
+/// extra force.
+fn one_link_sample<const N: usize>(
+    s: &mut Sampler,
+) -> (
+    SVector<f64, N>,
+    SVector<f64, N>,
+    SVector<f64, 1>,
+    SVector<f64, N>,
+) {
+    let q = SVector::<f64, N>::from_fn(|i, _| {
+        let scale = if i == 0 { 10.0 } else { 0.1 / (i * i) as f64 };
+        s.uniform(-scale, scale)
+    });
+    let qd = SVector::<f64, N>::from_fn(|i, _| {
+        let scale = if i == 0 { 5.0 } else { 2.0 / i as f64 };
+        s.uniform(-scale, scale)
+    });
+    let u = SVector::<f64, 1>::new(s.uniform(-2.0, 2.0));
+    let extra = s.vector(&[0.5; N]);
+    (q, qd, u, extra)
+}
+
+/// Largest |x − y| over the vector, relative to ‖y‖.
+fn rel_diff<const N: usize>(x: &SVector<f64, N>, y: &SVector<f64, N>) -> f64 {
+    (x - y).amax() / y.norm()
+}
+
+fn check_one_link_fast_path<const M: usize, const N: usize>(seed: u64, g0: f64) {
+    let a64 = one_link_arm::<f64, M, N>(g0);
+    let a32 = one_link_arm::<f32, M, N>(g0);
+    let mut s = Sampler::new(seed);
+    let (mut worst64, mut worst32, mut worst_col64, mut worst_col32) =
+        (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
+    for _ in 0..500 {
+        let (q, qd, u, extra) = one_link_sample::<N>(&mut s);
+        let fast = a64
+            .forward_dynamics_with_extra(&q, &qd, &u, &extra)
+            .expect("SPD");
+        worst64 = f64::max(
+            worst64,
+            rel_diff(&fast, &reference_forward(&a64, &q, &qd, &u, &extra)),
+        );
+        let (q32, qd32, u32, e32) = (
+            q.cast::<f32>(),
+            qd.cast::<f32>(),
+            u.cast::<f32>(),
+            extra.cast::<f32>(),
+        );
+        let fast32 = a32
+            .forward_dynamics_with_extra(&q32, &qd32, &u32, &e32)
+            .expect("SPD");
+        let ref32 = reference_forward(&a32, &q32, &qd32, &u32, &e32);
+        worst32 = f64::max(
+            worst32,
+            rel_diff(&fast32.cast::<f64>(), &ref32.cast::<f64>()),
+        );
+        for i in 0..N {
+            let mut unit = SVector::<f64, N>::zeros();
+            unit[i] = 1.0;
+            let col = a64.inverse_mass_column(&q, i).expect("SPD");
+            let expected = flex_dyn::plant::solve_spd(&a64.mass_matrix(&q), &unit).expect("SPD");
+            worst_col64 = worst_col64.max(rel_diff(&col, &expected));
+            let col32 = a32.inverse_mass_column(&q32, i).expect("SPD");
+            let expected32 =
+                flex_dyn::plant::solve_spd(&a32.mass_matrix(&q32), &unit.cast()).expect("SPD");
+            worst_col32 = worst_col32.max(rel_diff(&col32.cast(), &expected32.cast()));
+        }
+        assert_eq!(a64.inverse_mass_column(&q, N), Ok(SVector::zeros()));
+    }
+    println!("M = {M}: q̈ {worst64:.2e} (f64) {worst32:.2e} (f32); M⁻¹eᵢ {worst_col64:.2e} {worst_col32:.2e}");
+    assert!(worst64 < 1e-12, "f64 q̈: {worst64:e}");
+    assert!(worst_col64 < 1e-12, "f64 M⁻¹eᵢ: {worst_col64:e}");
+    assert!(worst32 < 1e-5, "f32 q̈: {worst32:e}");
+    assert!(worst_col32 < 1e-5, "f32 M⁻¹eᵢ: {worst_col32:e}");
+}
+
+#[test]
+fn one_link_fast_path_equals_the_generic_forward_dynamics_and_inverse_mass() {
+    // Vertical (every term) and horizontal (the gravity terms skipped), two and three modes.
+    check_one_link_fast_path::<2, 3>(20, 9.81);
+    check_one_link_fast_path::<3, 4>(21, 9.81);
+    check_one_link_fast_path::<2, 3>(22, 0.0);
+}
+
+#[test]
+fn one_link_fast_path_keeps_the_generic_paths_failures() {
+    for g0 in [9.81, 0.0] {
+        let arm = one_link_arm::<f64, 2, 3>(g0);
+        let (q, qd, u) = (
+            SVector::<f64, 3>::new(0.3, 0.01, -0.002),
+            SVector::<f64, 3>::new(1.0, 0.2, 0.1),
+            SVector::<f64, 1>::new(0.5),
+        );
+        // A NaN deflection makes M itself NaN: both paths report a non-positive-definite M.
+        let mut bad = q;
+        bad[1] = f64::NAN;
+        let err = Err(flex_dyn::DynamicsError::MassMatrixNotPositiveDefinite);
+        assert_eq!(arm.forward_dynamics(&bad, &qd, &u), err);
+        assert_eq!(arm.inverse_mass_column(&bad, 0), err);
+        assert!(flex_dyn::plant::solve_spd(&arm.mass_matrix(&bad), &SVector::zeros()).is_err());
+        // A non-finite angle: M does not depend on θ but the generic M is NaN then (sin_cos(θ)
+        // enters with zero weights); the fast path reports the same, with or without gravity.
+        for theta in [f64::NAN, f64::INFINITY] {
+            let mut bad = q;
+            bad[0] = theta;
+            assert_eq!(arm.forward_dynamics(&bad, &qd, &u), err);
+            assert_eq!(arm.inverse_mass_column(&bad, 1), err);
+            assert!(flex_dyn::plant::solve_spd(&arm.mass_matrix(&bad), &SVector::zeros()).is_err());
+        }
+        // A NaN rate leaves M regular: a NaN q̈ on both paths.
+        let mut bad = qd;
+        bad[2] = f64::NAN;
+        let fast = arm.forward_dynamics(&q, &bad, &u).expect("M is regular");
+        let generic = reference_forward(&arm, &q, &bad, &u, &SVector::zeros());
+        assert!(
+            fast.iter().chain(generic.iter()).all(|x| x.is_nan()),
+            "{fast} {generic}"
+        );
+    }
+}
+
+#[test]
+fn inverse_mass_column_of_the_two_link_arm_equals_the_full_solve() {
+    let arm = paper_arm();
+    let mut s = Sampler::new(23);
+    for _ in 0..100 {
+        let q = random_state(&mut s).q;
+        let mass = arm.mass_matrix(&q);
+        for i in 0..6 {
+            let mut unit = SVector::<f64, 6>::zeros();
+            unit[i] = 1.0;
+            let expected = flex_dyn::plant::solve_spd(&mass, &unit).expect("SPD");
+            let col = arm.inverse_mass_column(&q, i).expect("SPD");
+            assert!(rel_diff(&col, &expected) < 1e-13, "{col} vs {expected}");
+        }
+        assert_eq!(arm.inverse_mass_column(&q, 6), Ok(SVector::zeros()));
+    }
+}

@@ -164,6 +164,22 @@ struct Angles<T, const L: usize> {
     slope_before: [T; L],
 }
 
+/// The constants of the one-link (L = 1) Schur-complement solve (`docs/models.md`, "One link").
+///
+/// With one link the origin is fixed and the link angle is θ, so the only configuration
+/// dependence of M is `M_θθ = J₀ + δᵀ Φ δ`: the coupling `b = M_δθ` and the block `M_δδ` are
+/// constant. Eliminating δ̈ once, at construction, leaves a scalar pivot per evaluation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct OneLink<T: RealField + Copy, const M: usize> {
+    /// M_δδ⁻¹ (Φ plus the payload's rotary inertia J_p φ'(ℓ) φ'(ℓ)ᵀ).
+    inv_modal_mass: SMatrix<T, M, M>,
+    /// a = M_δδ⁻¹ b.
+    coupling: [T; M],
+    /// J₀ − bᵀ a, the Schur complement of M_δδ in M at δ = 0. The pivot at δ is this plus
+    /// δᵀ Φ δ: the cancellation J₀ − bᵀa happens once, here, not at every step.
+    rigid_pivot: T,
+}
+
 /// A planar arm of L flexible links with M clamped-mass assumed modes each; N = L (1 + M)
 /// coordinates (checked at compile time), L joint torques.
 ///
@@ -186,6 +202,11 @@ pub struct FlexibleLinkArm<T: RealField + Copy, const L: usize, const M: usize, 
     gravity_modal: [[T; M]; L],
     stiffness: SVector<T, N>,
     damping: SVector<T, N>,
+    /// Whether g₀ ≠ 0: with g₀ = 0 the one-link path skips the gravity terms (all exactly
+    /// zero for a finite θ) and their `sin_cos`.
+    has_gravity: bool,
+    /// The one-link solve's constants: `Some` when L = 1 (and M_δδ is positive definite).
+    one_link: Option<OneLink<T, M>>,
 }
 
 /// The two-link, two-modes-per-link arm of seed 001 §V.
@@ -353,7 +374,7 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
             weight_moment[i] = (link.mass_kg * link.com_m + len * mass_beyond[i]) * g0;
         }
 
-        Ok(Self {
+        let mut arm = Self {
             params,
             modes,
             tip_load,
@@ -364,6 +385,45 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
             gravity_modal,
             stiffness,
             damping,
+            has_gravity: g0 != T::zero(),
+            one_link: None,
+        };
+        if L == 1 {
+            arm.one_link = arm.one_link_constants();
+        }
+        Ok(arm)
+    }
+
+    /// The [`OneLink`] constants, read off the generic M at q = 0 (so they are the model's
+    /// own entries, not a second derivation of them): J₀ = M_θθ(0), b = M_δθ, M_δδ. For
+    /// L = 1 only. `None` when M_δδ is not positive definite (then no M(q) is, and the generic
+    /// path reports it at every evaluation).
+    fn one_link_constants(&self) -> Option<OneLink<T, M>> {
+        let m0 = self.mass_matrix(&SVector::zeros());
+        let mut factor = SMatrix::<T, M, M>::zeros();
+        let mut coupling = SVector::<T, M>::zeros();
+        for c in 0..M {
+            coupling[c] = m0[(1 + c, 0)];
+            for r in 0..M {
+                factor[(r, c)] = m0[(1 + r, 1 + c)];
+            }
+        }
+        let b = coupling;
+        let mut inv_modal_mass = SMatrix::<T, M, M>::zeros();
+        let mut ok = true;
+        for c in 0..M {
+            let mut f = factor;
+            let mut col = SVector::<T, M>::zeros();
+            col[c] = T::one();
+            ok &= crate::ldlt::solve_upper_in_place(&mut f, &mut col).is_ok();
+            inv_modal_mass.set_column(c, &col);
+        }
+        let mut f = factor;
+        ok &= crate::ldlt::solve_upper_in_place(&mut f, &mut coupling).is_ok();
+        ok.then(|| OneLink {
+            inv_modal_mass,
+            coupling: coupling.into(),
+            rigid_pivot: m0[(0, 0)] - b.dot(&coupling),
         })
     }
 
@@ -648,6 +708,100 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
         }
     }
 
+    /// Φ δ and δᵀ Φ δ of link 1, for the one-link path (M_θθ(δ) = J₀ + δᵀ Φ δ); summed in
+    /// the order `link_inertia_terms` uses.
+    #[inline(always)]
+    fn one_link_modal_moments(&self, q: &SVector<T, N>) -> ([T; M], T) {
+        let g = &self.gram[0];
+        let mut gd = [T::zero(); M];
+        for j in 0..M {
+            for k in 0..M {
+                gd[j] += g.gmm[(j, k)] * q[1 + k];
+            }
+        }
+        let mut dgd = T::zero();
+        for j in 0..M {
+            dgd += q[1 + j] * gd[j];
+        }
+        (gd, dgd)
+    }
+
+    /// Solves M(δ) x = r for one link by the Schur complement of the constant block M_δδ:
+    /// with the pivot σ = (J₀ − bᵀa) + δᵀΦδ, x_θ = (r_θ − aᵀ r_δ) / σ and
+    /// x_δ = M_δδ⁻¹ r_δ − a x_θ. `dgd` is δᵀΦδ at `q`.
+    ///
+    /// Fails with [`DynamicsError::MassMatrixNotPositiveDefinite`] when σ is not positive and
+    /// finite (M is positive definite iff M_δδ is, checked at construction, and σ > 0), or
+    /// when θ is not finite: the generic M does not depend on θ but is NaN then (sin_cos(θ)
+    /// enters it with zero weights), and 0 · θ in σ keeps that failure.
+    #[inline(always)]
+    fn one_link_solve(
+        c: &OneLink<T, M>,
+        q: &SVector<T, N>,
+        dgd: T,
+        r: &SVector<T, N>,
+    ) -> Result<SVector<T, N>, DynamicsError> {
+        let pivot = c.rigid_pivot + dgd + q[0] * T::zero();
+        if !(pivot > T::zero() && pivot.is_finite()) {
+            return Err(DynamicsError::MassMatrixNotPositiveDefinite);
+        }
+        let mut t = r[0];
+        for j in 0..M {
+            t -= c.coupling[j] * r[1 + j];
+        }
+        let theta = t / pivot;
+        let mut x = SVector::<T, N>::zeros();
+        x[0] = theta;
+        for j in 0..M {
+            let mut v = -(c.coupling[j] * theta);
+            for k in 0..M {
+                v += c.inv_modal_mass[(j, k)] * r[1 + k];
+            }
+            x[1 + j] = v;
+        }
+        Ok(x)
+    }
+
+    /// Forward dynamics of a one-link arm (the same equations as
+    /// [`upper_mass_and_bias`](Self::upper_mass_and_bias) + LDLᵀ, specialised): with the
+    /// origin fixed and the link angle θ, the inertia forces reduce to c_θ = 2 θ̇ δ̇ᵀΦδ and
+    /// c_δ = −θ̇² Φδ, and M to the constant blocks of [`OneLink`] plus δᵀΦδ on M_θθ.
+    #[inline(always)]
+    fn one_link_forward_dynamics(
+        &self,
+        c: &OneLink<T, M>,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        u: &SVector<T, L>,
+        extra: &SVector<T, N>,
+    ) -> Result<SVector<T, N>, DynamicsError> {
+        let (gd, dgd) = self.one_link_modal_moments(q);
+        let mut ddgd = T::zero();
+        for j in 0..M {
+            ddgd += qd[1 + j] * gd[j];
+        }
+        let theta_dot = qd[0];
+        let w2 = theta_dot * theta_dot;
+        let gravity = if self.has_gravity {
+            let angles = self.angles::<false, true>(q, qd);
+            self.gravity_terms(q, &angles).1
+        } else {
+            // Every gravity term is then exactly zero for a finite θ (a non-finite θ fails in
+            // the solve), so their sin_cos is skipped.
+            SVector::<T, N>::zeros()
+        };
+        // r = u − (c + d + k + g + extra), grouped as in `forward_dynamics_with_extra`.
+        let mut r = SVector::<T, N>::zeros();
+        r[0] = -(cst::<T>(2.0) * theta_dot * ddgd + gravity[0] + extra[0]) + u[0];
+        for j in 0..M {
+            let k = 1 + j;
+            let bias =
+                -(w2 * gd[j]) + (self.damping[k] * qd[k] + self.stiffness[k] * q[k] + gravity[k]);
+            r[k] = -(bias + extra[k]);
+        }
+        Self::one_link_solve(c, q, dgd, &r)
+    }
+
     /// Copies the upper triangle of `mass` onto the lower one (M exactly symmetric).
     #[inline(always)]
     fn mirror(mass: &mut SMatrix<T, N, N>) {
@@ -879,6 +1033,9 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize> Plant<
         u: &SVector<T, L>,
         extra: &SVector<T, N>,
     ) -> Result<SVector<T, N>, DynamicsError> {
+        if let (1, Some(c)) = (L, self.one_link.as_ref()) {
+            return self.one_link_forward_dynamics(c, q, qd, u, extra);
+        }
         let mut mass = SMatrix::zeros();
         let mut rhs = SVector::zeros();
         self.upper_mass_and_bias(q, qd, &mut mass, &mut rhs);
@@ -890,5 +1047,31 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize> Plant<
         }
         crate::ldlt::solve_upper_in_place(&mut mass, &mut rhs)?;
         Ok(rhs)
+    }
+
+    /// One link: the Schur-complement solve (`docs/models.md`, "One link"), a few dozen
+    /// flops. More links: M's upper triangle built in place and LDLᵀ-factored in place, as in
+    /// `forward_dynamics` (no mirror, no copy for `solve_spd`).
+    fn inverse_mass_column(
+        &self,
+        q: &SVector<T, N>,
+        index: usize,
+    ) -> Result<SVector<T, N>, DynamicsError> {
+        let mut unit = SVector::<T, N>::zeros();
+        if let Some(e) = unit.get_mut(index) {
+            *e = T::one();
+        }
+        if let (1, Some(c)) = (L, self.one_link.as_ref()) {
+            let dgd = self.one_link_modal_moments(q).1;
+            return Self::one_link_solve(c, q, dgd, &unit);
+        }
+        let qd = SVector::zeros();
+        let angles = self.angles::<true, false>(q, &qd);
+        let mut mass = SMatrix::zeros();
+        let mut unused = SVector::zeros();
+        self.inertia_terms::<true, false>(q, &qd, &angles, &mut mass, &mut unused);
+        self.add_rotary_inertia(&mut mass);
+        crate::ldlt::solve_upper_in_place(&mut mass, &mut unit)?;
+        Ok(unit)
     }
 }
