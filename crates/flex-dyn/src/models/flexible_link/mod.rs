@@ -745,11 +745,14 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
         if !(pivot > T::zero() && pivot.is_finite()) {
             return Err(DynamicsError::MassMatrixNotPositiveDefinite);
         }
+        // 1/σ depends on δ only: computed off the path from the forces (an RK4 or IMEX stage
+        // waits on the friction's tanh there), leaving a multiplication on that path.
+        let inv_pivot = T::one() / pivot;
         let mut t = r[0];
         for j in 0..M {
             t -= c.coupling[j] * r[1 + j];
         }
-        let theta = t / pivot;
+        let theta = t * inv_pivot;
         let mut x = SVector::<T, N>::zeros();
         x[0] = theta;
         for j in 0..M {
