@@ -10,8 +10,9 @@
 //! `tanh` already rounds to 1 (20 in f64, 10 in f32); `expm1(y) = 2ᵏ (p(r) + 1) − 1` with
 //! `k = round(y / ln 2)` (by the 1.5·2⁵² shift, no `floor` call), `r = y − k ln 2` in two parts
 //! (Cody–Waite), `|r| ≤ ½ ln 2`, `p` the Taylor polynomial of `eʳ − 1` (degree 14 in f64, 8 in
-//! f32: truncation below 2e-17 resp. 2e-8 relative), `2ᵏ` built from its exponent bits, the sign
-//! copied by bits. No branch depends on the argument (the clamp is a `min`); NaN stays NaN.
+//! f32: truncation below 2e-17 resp. 2e-8 relative) as `r + r² h(r)` with `h` by Estrin's
+//! scheme (the friction loops wait on each tanh: a short chain beats Horner's fewer
+//! instructions there), `2ᵏ` built from its exponent bits, the sign copied by bits. No branch depends on the argument (the clamp is a `min`); NaN stays NaN.
 //! Accuracy: within 3 ulp of the C library's `tanh` (itself < 1 ulp) over the whole range
 //! (checked in the tests).
 //!
@@ -86,22 +87,33 @@ pub fn tanh_f64(x: f64) -> f64 {
     let k = kd.to_bits() & 0xff; // k ∈ [0, 58]
     let kd = kd - SHIFT;
     let r = (y - kd * LN2_HI) - kd * LN2_LO;
-    // eʳ − 1, Taylor to r¹⁴, Horner.
-    let mut p = 1.0 / 87_178_291_200.0; // 1/14!
-    p = p * r + 1.0 / 6_227_020_800.0;
-    p = p * r + 1.0 / 479_001_600.0;
-    p = p * r + 1.0 / 39_916_800.0;
-    p = p * r + 1.0 / 3_628_800.0;
-    p = p * r + 1.0 / 362_880.0;
-    p = p * r + 1.0 / 40_320.0;
-    p = p * r + 1.0 / 5_040.0;
-    p = p * r + 1.0 / 720.0;
-    p = p * r + 1.0 / 120.0;
-    p = p * r + 1.0 / 24.0;
-    p = p * r + 1.0 / 6.0;
-    p = p * r + 0.5;
-    p = p * r + 1.0;
-    p *= r;
+    // eʳ − 1 = r + r² h(r), h the rest of the Taylor series to r¹⁴ (coefficients 1/(i+2)!),
+    // by Estrin's scheme: the friction steps wait on this tanh in every RK4 stage, so the
+    // depth of the chain (4 multiply–add levels after r⁸, against Horner's 13) is what they
+    // pay. The one rounding near the result's magnitude is the final `r + r² h`, as in Horner.
+    const C: [f64; 13] = [
+        0.5,
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5_040.0,
+        1.0 / 40_320.0,
+        1.0 / 362_880.0,
+        1.0 / 3_628_800.0,
+        1.0 / 39_916_800.0,
+        1.0 / 479_001_600.0,
+        1.0 / 6_227_020_800.0,
+        1.0 / 87_178_291_200.0,
+    ];
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let r8 = r4 * r4;
+    let b0 = (C[0] + C[1] * r) + (C[2] + C[3] * r) * r2;
+    let b1 = (C[4] + C[5] * r) + (C[6] + C[7] * r) * r2;
+    let b2 = (C[8] + C[9] * r) + (C[10] + C[11] * r) * r2;
+    let h = (b0 + b1 * r4) + (b2 + C[12] * r4) * r8;
+    let p = r + r2 * h;
     let scale = f64::from_bits((k + 1023) << 52); // 2ᵏ
     let e = scale * p + (scale - 1.0);
     let t = e / (e + 2.0);
@@ -126,15 +138,20 @@ pub fn tanh_f32(x: f32) -> f32 {
     let k = kd.to_bits() & 0xff; // k ∈ [0, 29]
     let kd = kd - SHIFT;
     let r = (y - kd * LN2_HI) - kd * LN2_LO;
-    let mut p = 1.0 / 40_320.0; // 1/8!
-    p = p * r + 1.0 / 5_040.0;
-    p = p * r + 1.0 / 720.0;
-    p = p * r + 1.0 / 120.0;
-    p = p * r + 1.0 / 24.0;
-    p = p * r + 1.0 / 6.0;
-    p = p * r + 0.5;
-    p = p * r + 1.0;
-    p *= r;
+    // eʳ − 1 = r + r² h(r), h of degree 6 (to r⁸), by Estrin's scheme (as f64).
+    const C: [f32; 7] = [
+        0.5,
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5_040.0,
+        1.0 / 40_320.0,
+    ];
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let h = ((C[0] + C[1] * r) + (C[2] + C[3] * r) * r2) + ((C[4] + C[5] * r) + C[6] * r2) * r4;
+    let p = r + r2 * h;
     let scale = f32::from_bits((k + 127) << 23);
     let e = scale * p + (scale - 1.0);
     let t = e / (e + 2.0);
