@@ -30,14 +30,15 @@
 //! `k mod 4` picks `(A, B)` and the coefficients of `q` (those of `sin r`, `cos r`, `−sin r`,
 //! `−cos r`) by an indexed load, so the swap and the signs cost nothing and [`sin`] or [`cos`]
 //! alone evaluate a single polynomial. No branch depends on the argument. Cost, whatever the
-//! argument: 47 instructions for [`sin`], 70 for [`sin_cos`] in `f64` on x86-64 (as standalone
-//! functions, constants loaded; fewer inlined in a loop), 42 and 72 in `f32` on the
-//! Cortex-M4F. Latency is the price: the reduction and a degree-13 Horner chain take ≈ 60 cycles
-//! against ≈ 36 for glibc's `sin` at |x| < 0.855, which skips the reduction there; a loop whose
-//! steps wait on each sine (an open-loop RK4 pendulum) runs slower, one with other work to
-//! overlap does not.
+//! argument: with the `f64` kernel in Horner's form 47 instructions for [`sin`], 70 for
+//! [`sin_cos`] on x86-64 (as standalone functions, constants loaded; fewer inlined in a loop;
+//! Estrin's form, now used, adds a few), 42 and 72 in `f32` on the
+//! Cortex-M4F. Latency is the price: the reduction and the kernel's chain (Estrin's
+//! scheme, four levels after `r²`) take longer than glibc's `sin` at |x| < 0.855, which skips
+//! the reduction there; a loop whose steps wait on each sine (an open-loop RK4 pendulum) runs
+//! slower, one with other work to overlap does not.
 //! - `f64`: π/2 in fdlibm's 33 + 33 + 53 bits (`e_rem_pio2.c`), fdlibm's `k_sin.c`/`k_cos.c`
-//!   polynomials (degree 13 and 14), Horner's scheme. **Within 1 ulp of the C library
+//!   polynomials (degree 13 and 14), Estrin's scheme. **Within 1 ulp of the C library
 //!   (glibc's, itself < 1 ulp) for |x| ≤ 1000, within 2 ulp for |x| ≤ 2²⁰ π/2 ≈ 1.6·10⁶**
 //!   (≈ 10⁶ arguments per range in the tests, tiny results next to the multiples of π/2
 //!   included; not exhaustive). For 2²⁰ π/2 < |x| ≤ 2³², `k · π/2`'s first part is no longer
@@ -276,21 +277,22 @@ fn reduce_f64(x: f64) -> (usize, f64) {
 
 /// The kernel of quadrant `n` (see [`SIN_COEFFS_64`]) at `r`, given `z = r²`.
 ///
-/// Horner's scheme, for the fewest instructions. Estrin's would shorten the dependency chain
-/// (5 operations after `z` instead of 12), but scalar Estrin is taken up by the SLP vectorizer,
-/// whose shuffles cost ≈ 10 instructions per call more than they save, and a two-lane Estrin
-/// (even and odd part side by side) packs cleanly alone but inlines worse into the
-/// integrators (`spong_nominal` 1829 against 1659 instructions per step). The price is
-/// latency (module docs). `u` is written as `B − r·(−A)` so that its subtraction does not
-/// pair with Horner's additions either.
+/// `q` as `a₀ + z h(z)` with `h` by Estrin's scheme: after `z` the chain is 4 multiply–add
+/// levels instead of Horner's 6, and the one rounding at `q`'s own magnitude is the final
+/// `a₀ + z h`, as in Horner (a plain Estrin split of `q` rounds three times there and lost the
+/// 1-ulp bound). Loops that wait on each sine (an RK4 stage of a pendulum) pay the chain's
+/// latency, not its instruction count: against Horner `spong_nominal` takes 1276 instead of
+/// 1202 instructions per step and 133 instead of 140 ns, the open-loop peer pendulum 62 instead
+/// of 69 µs per simulated second (`docs/performance.md`). `u` is written as `B − r·(−A)` so
+/// that its subtraction does not pair with the polynomial's additions.
 #[inline(always)]
 fn kernel_f64(n: usize, r: f64, z: f64) -> f64 {
     let q = &QUADRANT_Q_64;
     let u = QUADRANT_B_64[n] - r * QUADRANT_NEG_A_64[n];
-    let mut p = q[6][n];
-    for c in q[..6].iter().rev() {
-        p = c[n] + z * p;
-    }
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let h = ((q[1][n] + q[2][n] * z) + (q[3][n] + q[4][n] * z) * z2) + (q[5][n] + q[6][n] * z) * z4;
+    let p = q[0][n] + z * h;
     u - (u * z) * p
 }
 
