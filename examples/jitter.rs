@@ -1,8 +1,9 @@
 //! Step-time distribution of a closed-loop experiment:
-//! `cargo run --release --example jitter -- <experiment> [steps]` runs `steps` (default 10⁶)
+//! `cargo run --release --example jitter -- <experiment|none> [steps]` runs `steps` (default 10⁶)
 //! closed-loop steps of `flexarm::experiments::by_name(<experiment>)` after 10⁴ warm-up steps,
 //! times each with `std::time::Instant`, and prints JSON: p50, p99, p99.9 and max step time
-//! (ns), and the steps over the 1 kHz (1 ms) and 10 kHz (100 µs) budgets. The experiment
+//! (ns), the steps over 1 µs and 10 µs, over the 1 kHz (1 ms) and 10 kHz (100 µs) budgets,
+//! and the total time timed. `none` times empty steps: the machine's own interruptions. The experiment
 //! restarts from its start every 3000 steps (outside the timed window), so the steps timed are
 //! those of its first 3 s, motion and settling; a step whose state stopped being finite also
 //! restarts it (counted in `restarts`).
@@ -13,7 +14,7 @@
 //! target/release/examples/jitter <experiment>`, as root); what is left is the kernel's timer
 //! tick and the hypervisor. `docs/performance.md` says under which load it ran.
 
-use flexarm::experiments::{by_name, NAMES};
+use flexarm::experiments::{by_name, Experiment, NAMES};
 use std::time::Instant;
 
 /// Control periods between restarts of the experiment (its first 3 s).
@@ -86,8 +87,35 @@ impl StepTimes {
             .unwrap_or_else(|| self.buckets.iter().rposition(|&n| n > 0).unwrap_or(0) as u64)
     }
 
-    fn over(&self, budget_ns: u64) -> usize {
-        self.long.iter().filter(|&&t| t > budget_ns).count()
+    /// Steps that took longer than `budget_ns`.
+    fn over(&self, budget_ns: u64) -> u64 {
+        let from = (budget_ns as usize).saturating_add(1).min(BUCKETS);
+        let short: u64 = self.buckets[from..].iter().map(|&n| u64::from(n)).sum();
+        short + self.long.iter().filter(|&&t| t > budget_ns).count() as u64
+    }
+}
+
+/// What one timed step runs: an experiment's closed-loop step, or nothing (`none`: the timer
+/// and the machine alone, whose tail shows how often the machine takes the CPU away — the
+/// floor under every experiment's tail).
+enum Work {
+    Experiment(Box<dyn Experiment>),
+    Nothing,
+}
+
+impl Work {
+    #[inline]
+    fn step(&mut self) -> bool {
+        match self {
+            Work::Experiment(exp) => exp.step(),
+            Work::Nothing => std::hint::black_box(true),
+        }
+    }
+
+    fn reset(&mut self) {
+        if let Work::Experiment(exp) = self {
+            exp.reset();
+        }
     }
 }
 
@@ -100,9 +128,14 @@ fn main() {
         .next()
         .map(|s| s.parse().expect("steps: a positive integer"))
         .unwrap_or(1_000_000);
-    let Some(mut exp) = by_name(&name) else {
-        eprintln!("unknown experiment {name:?}; one of {NAMES:?}");
-        std::process::exit(2);
+    let mut exp = if name == "none" {
+        Work::Nothing
+    } else {
+        let Some(exp) = by_name(&name) else {
+            eprintln!("unknown experiment {name:?}; one of {NAMES:?}, or none");
+            std::process::exit(2);
+        };
+        Work::Experiment(exp)
     };
     let mut restarts = 0usize;
     for _ in 0..10_000 {
@@ -141,6 +174,9 @@ fn main() {
         "p99_9_ns": p999,
         "max_ns": max,
         "p99_9_over_p50": (p999 as f64 / p50 as f64 * 1000.0).round() / 1000.0,
+        "over_1us": times.over(1_000),
+        "over_10us": times.over(10_000),
+        "timed_s": times.sum as f64 * 1e-9,
         "over_1khz_budget": over_1khz,
         "over_10khz_budget": over_10khz,
         "restarts": restarts,
