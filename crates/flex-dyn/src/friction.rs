@@ -65,14 +65,18 @@ impl<T: RealField + Copy> JointFriction<T> {
         if self.coulomb_nm == T::zero() {
             return viscous;
         }
-        viscous + self.coulomb_nm * crate::fixed_cost::tanh(qd / self.velocity_scale_rad_s)
+        // `q̇ · (1/v_s)`, not `q̇ / v_s`: the reciprocal depends on the parameters only, so its
+        // division runs beside the integrator's stage chain instead of in it (the friction
+        // loops wait on this force in every stage).
+        let inverse_scale = T::one() / self.velocity_scale_rad_s;
+        viscous + self.coulomb_nm * crate::fixed_cost::tanh(qd * inverse_scale)
     }
 
     /// Force and slope `(F(q̇), ∂F/∂q̇)` from one `tanh`: `∂F/∂q̇ = b + (F_c / v_s)(1 − tanh²)`.
     /// The Newton iteration of an implicit step needs both.
     #[inline]
     pub fn force_and_slope(&self, qd: T) -> (T, T) {
-        let t = crate::fixed_cost::tanh(qd / self.velocity_scale_rad_s);
+        let t = crate::fixed_cost::tanh(qd * (T::one() / self.velocity_scale_rad_s));
         (
             self.viscous_nms_per_rad * qd + self.coulomb_nm * t,
             self.viscous_nms_per_rad
