@@ -11,8 +11,9 @@ Simulated by
   (b) MuJoCo: two hinges coupled by a fixed tendon of stiffness k, RK4, 1 ms, contacts and
       constraints off, through mujoco.rollout;
   (c) scipy solve_ivp on the same equations (RK45 at its default tolerance and at 1e-9, 1e-10,
-      1e-11, around where its error comes down to flexarm's; output on the 1 kHz grid), and
-      which of them is the cheapest at least as accurate as flexarm ("equal accuracy");
+      1e-11, DOP853 at 1e-8, 1e-9, 1e-10, around where their errors come down to flexarm's;
+      output on the 1 kHz grid), and which of them is the cheapest at least as accurate as
+      flexarm ("equal accuracy");
 against a reference: solve_ivp DOP853 at rtol = atol = 1e-12 (its own error is shown by a
 second reference at 1e-13). Every figure comes from this one run: time per simulated second
 (best of N repeats, the integration alone, no process start-up or model compilation) and the
@@ -191,6 +192,11 @@ def main():
     for tol in (1e-10, 1e-11):
         wall, final, nfev = run_scipy(n, "RK45", tol, tol)
         rows.append((f"scipy solve_ivp RK45 (rtol = atol = {tol:.0e})", wall, final, f"{nfev} f evals"))
+    # scipy's eighth-order pair reaches flexarm's accuracy with fewer evaluations than RK45: the
+    # equal-accuracy comparison has to include it, or it flatters flexarm.
+    for tol in (1e-8, 1e-9, 1e-10):
+        wall, final, nfev = run_scipy(n, "DOP853", tol, tol)
+        rows.append((f"scipy solve_ivp DOP853 (rtol = atol = {tol:.0e})", wall, final, f"{nfev} f evals"))
     rows.append(("reference: solve_ivp DOP853 (rtol = atol = 1e-12)", ref_wall, ref, f"{ref_nfev} f evals"))
 
     fx_time = rows[0][1] / SECONDS
