@@ -281,8 +281,8 @@ fn reduce_f64(x: f64) -> (usize, f64) {
 /// levels instead of Horner's 6, and the one rounding at `q`'s own magnitude is the final
 /// `a₀ + z h`, as in Horner (a plain Estrin split of `q` rounds three times there and lost the
 /// 1-ulp bound). Loops that wait on each sine (an RK4 stage of a pendulum) pay the chain's
-/// latency, not its instruction count: against Horner `spong_nominal` takes 1276 instead of
-/// 1202 instructions per step and 133 instead of 140 ns, the open-loop peer pendulum 62 instead
+/// latency, not its instruction count: against Horner `spong_nominal` takes 1388 instead of
+/// 1202 instructions per step (+15 %) and 133 instead of 140 ns, the open-loop peer pendulum 62 instead
 /// of 69 µs per simulated second (`docs/performance.md`). `u` is written as `B − r·(−A)` so
 /// that its subtraction does not pair with the polynomial's additions.
 #[inline(always)]
