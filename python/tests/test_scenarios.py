@@ -121,3 +121,21 @@ def test_result_arrays_are_read_only(base_scenario: Dict[str, Any]) -> None:
     r = flexarm.simulate(base_scenario)
     with pytest.raises(ValueError):
         r.q[0, 0] = 1.0
+
+
+def test_implicit_friction_integrator_from_python() -> None:
+    # The Feliu joint PD with `integrator = "imex_friction"` at its 8 sub-steps follows the RK4
+    # run to within the sub-step convergence tolerance (both converged), and differs from it
+    # (a different method, not a relabelled RK4).
+    rk4 = flexarm.simulate("feliu_joint_pd")
+    s = flexarm.load_scenario("feliu_joint_pd")
+    s["integrator"] = "imex_friction"
+    imex = flexarm.simulate(s)
+    dq = float(np.max(np.abs(imex.q - rk4.q)))
+    assert 0.0 < dq < 1e-6, dq
+    # Too stiff for its fixed Newton count: one sub-step with v_s = 1e-5 rad/s.
+    s["substeps"] = 1
+    s["plant"]["joint_friction"][0]["velocity_scale_rad_s"] = 1e-5
+    with pytest.raises(flexarm.ScenarioError) as e:
+        flexarm.simulate(s)
+    assert e.value.path == "integrator" and "velocity_scale_rad_s" in str(e.value)
