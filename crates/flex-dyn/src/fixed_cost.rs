@@ -69,6 +69,24 @@ pub fn tanh<T: RealField + Copy>(x: T) -> T {
     }
 }
 
+/// `1/(i+2)!` for `i = 0..13`: the Taylor coefficients of `(eʳ − 1 − r)/r²`, shared by the
+/// `f64` (all 13) and `f32` (the first 7, rounded) `tanh`.
+const EXPM1_TAYLOR: [f64; 13] = [
+    0.5,
+    1.0 / 6.0,
+    1.0 / 24.0,
+    1.0 / 120.0,
+    1.0 / 720.0,
+    1.0 / 5_040.0,
+    1.0 / 40_320.0,
+    1.0 / 362_880.0,
+    1.0 / 3_628_800.0,
+    1.0 / 39_916_800.0,
+    1.0 / 479_001_600.0,
+    1.0 / 6_227_020_800.0,
+    1.0 / 87_178_291_200.0,
+];
+
 const SIGN_64: u64 = 1 << 63;
 
 /// [`tanh`] for `f64`.
@@ -92,21 +110,7 @@ pub fn tanh_f64(x: f64) -> f64 {
     // by Estrin's scheme: the friction steps wait on this tanh in every RK4 stage, so the
     // depth of the chain (4 multiply–add levels after r⁸, against Horner's 13) is what they
     // pay. The one rounding near the result's magnitude is the final `r + r² h`, as in Horner.
-    const C: [f64; 13] = [
-        0.5,
-        1.0 / 6.0,
-        1.0 / 24.0,
-        1.0 / 120.0,
-        1.0 / 720.0,
-        1.0 / 5_040.0,
-        1.0 / 40_320.0,
-        1.0 / 362_880.0,
-        1.0 / 3_628_800.0,
-        1.0 / 39_916_800.0,
-        1.0 / 479_001_600.0,
-        1.0 / 6_227_020_800.0,
-        1.0 / 87_178_291_200.0,
-    ];
+    const C: [f64; 13] = EXPM1_TAYLOR;
     let r2 = r * r;
     let r4 = r2 * r2;
     let r8 = r4 * r4;
@@ -140,15 +144,15 @@ pub fn tanh_f32(x: f32) -> f32 {
     let kd = kd - SHIFT;
     let r = (y - kd * LN2_HI) - kd * LN2_LO;
     // eʳ − 1 = r + r² h(r), h of degree 6 (to r⁸), by Estrin's scheme (as f64).
-    const C: [f32; 7] = [
-        0.5,
-        1.0 / 6.0,
-        1.0 / 24.0,
-        1.0 / 120.0,
-        1.0 / 720.0,
-        1.0 / 5_040.0,
-        1.0 / 40_320.0,
-    ];
+    const C: [f32; 7] = {
+        let mut c = [0.0f32; 7];
+        let mut i = 0;
+        while i < 7 {
+            c[i] = EXPM1_TAYLOR[i] as f32;
+            i += 1;
+        }
+        c
+    };
     let r2 = r * r;
     let r4 = r2 * r2;
     let h = ((C[0] + C[1] * r) + (C[2] + C[3] * r) * r2) + ((C[4] + C[5] * r) + C[6] * r2) * r4;
