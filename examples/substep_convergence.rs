@@ -4,8 +4,10 @@
 //! `reference` sub-steps (default 256). One JSON line per experiment and sub-step count: the
 //! largest |q − q_ref| and |q̇ − q̇_ref| over the whole run, and whether the run stayed finite.
 //!
-//! `cargo run --release --example substep_convergence [steps] [reference] [experiment ...]`
+//! `cargo run --release --example substep_convergence [steps] [reference] [experiment ...]
+//! [--method rk4|semi_implicit_euler|imex_friction]`
 
+use flex_dyn::Method;
 use flexarm::experiments::{by_name, Experiment, NAMES};
 
 /// The samples of one run: the state after every control period (q then q̇), or fewer if
@@ -27,7 +29,27 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let steps: usize = args.next().map_or(3000, |s| s.parse().expect("steps"));
     let reference: usize = args.next().map_or(256, |s| s.parse().expect("reference"));
-    let chosen: Vec<String> = args.collect();
+    // `--method imex_friction` runs the sub-step sweep with the implicit-friction step instead
+    // of each experiment's own method (the reference run keeps the experiment's method).
+    let mut method = None;
+    let mut chosen: Vec<String> = Vec::new();
+    while let Some(a) = args.next() {
+        if a == "--method" {
+            method = match args.next().as_deref() {
+                Some("rk4") => Some(Method::Rk4),
+                Some("semi_implicit_euler") => Some(Method::SemiImplicitEuler),
+                Some("imex_friction") => Some(Method::ImexFriction),
+                other => {
+                    eprintln!(
+                        "--method: one of rk4, semi_implicit_euler, imex_friction, got {other:?}"
+                    );
+                    std::process::exit(2);
+                }
+            };
+        } else {
+            chosen.push(a);
+        }
+    }
     let names: Vec<&str> = if chosen.is_empty() {
         NAMES.to_vec()
     } else {
@@ -40,6 +62,9 @@ fn main() {
         };
         let shipped = exp.substeps();
         let reference_run = run(exp.as_mut(), reference, steps);
+        if let Some(m) = method {
+            exp.set_method(m);
+        }
         let n = reference_run.first().map_or(0, |s| s.len() / 2);
         let mut substeps = 1;
         while substeps < reference {
