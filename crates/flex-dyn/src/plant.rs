@@ -157,12 +157,17 @@ pub trait Plant<T: RealField + Copy, const N: usize, const U: usize> {
         q: &SVector<T, N>,
         index: usize,
     ) -> Result<SVector<T, N>, DynamicsError> {
-        let mut unit = SVector::<T, N>::zeros();
-        if let Some(e) = unit.get_mut(index) {
-            *e = T::one();
-        }
-        solve_spd(&self.mass_matrix(q), &unit)
+        solve_spd(&self.mass_matrix(q), &unit_vector(index))
     }
+}
+
+/// The unit vector `eᵢ` (the zero vector for `index ≥ N`).
+pub(crate) fn unit_vector<T: RealField + Copy, const N: usize>(index: usize) -> SVector<T, N> {
+    let mut unit = SVector::<T, N>::zeros();
+    if let Some(e) = unit.get_mut(index) {
+        *e = T::one();
+    }
+    unit
 }
 
 /// Solves `M x = b` for a symmetric positive definite `M`, with the same work for every `M`.

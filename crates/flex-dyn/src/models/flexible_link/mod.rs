@@ -1060,10 +1060,7 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize> Plant<
         q: &SVector<T, N>,
         index: usize,
     ) -> Result<SVector<T, N>, DynamicsError> {
-        let mut unit = SVector::<T, N>::zeros();
-        if let Some(e) = unit.get_mut(index) {
-            *e = T::one();
-        }
+        let mut unit = crate::plant::unit_vector::<T, N>(index);
         if let (1, Some(c)) = (L, self.one_link.as_ref()) {
             let dgd = self.one_link_modal_moments(q).1;
             return Self::one_link_solve(c, q, dgd, &unit);
