@@ -97,7 +97,7 @@ fn integrating_every_model_allocates_nothing() {
         TwoSegmentArm::paper(),
         Friction::<f64, 2>::on(0, joint).expect("valid"),
     );
-    for method in [Method::Rk4, Method::SemiImplicitEuler] {
+    for method in [Method::Rk4, Method::SemiImplicitEuler, Method::ImexFriction] {
         assert_eq!(
             steps_allocate(&arm, method),
             0,
