@@ -605,3 +605,29 @@ fn inverse_mass_column_of_the_two_link_arm_equals_the_full_solve() {
         assert_eq!(arm.inverse_mass_column(&q, 6), Ok(SVector::zeros()));
     }
 }
+
+/// The rotary inertias are parameters of their own (the paper's J_o = 0.0083 kg m² is not the
+/// 0.0417 of its uniform 1 kg/m density about the joint), so a hub inertia too small to cover
+/// that gap leaves M indefinite; construction refuses it, naming a link's `inertia_kgm2`, where
+/// before the first integration step failed. The paper's 0.1 kg m² hubs pass, with margin.
+#[test]
+fn construction_rejects_an_indefinite_mass_matrix() {
+    let mut params = FlexibleArmParams::<f64, 2>::de_luca_siciliano();
+    params.links[0].hub_inertia_kgm2 = 0.01;
+    params.links[1].hub_inertia_kgm2 = 0.01;
+    let e = TwoLinkFlexibleArm::new(params).expect_err("indefinite M at zero deflection");
+    let text = e.to_string();
+    println!("{text}");
+    assert_eq!((e.group, e.field), ("links", "inertia_kgm2"));
+    assert!(e.index.is_some_and(|i| i < 2), "{e:?}");
+    assert!(
+        text.contains("positive definite") && text.contains("0.0083"),
+        "{text}"
+    );
+    // The same data with the rotary inertia of the uniform link about its joint is accepted.
+    for link in &mut params.links {
+        link.inertia_kgm2 = link.mass_kg * link.length_m * link.length_m / 3.0;
+    }
+    assert!(TwoLinkFlexibleArm::new(params).is_ok());
+    assert!(TwoLinkFlexibleArm::<f64>::new(FlexibleArmParams::de_luca_siciliano()).is_ok());
+}

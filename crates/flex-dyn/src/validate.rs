@@ -4,7 +4,8 @@
 use crate::ParamError;
 use nalgebra::RealField;
 
-fn as_f64<T: RealField + Copy>(value: T) -> f64 {
+/// `value` as f64 for error reports (NaN if it has none).
+pub(crate) fn as_f64<T: RealField + Copy>(value: T) -> f64 {
     value.to_subset().unwrap_or(f64::NAN)
 }
 

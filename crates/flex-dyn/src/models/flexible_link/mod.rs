@@ -388,10 +388,45 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
             has_gravity: g0 != T::zero(),
             one_link: None,
         };
+        arm.check_positive_mass()?;
         if L == 1 {
             arm.one_link = arm.one_link_constants();
         }
         Ok(arm)
+    }
+
+    /// Rejects parameters whose mass matrix is not positive definite at zero deflection, for
+    /// elbow angles every 10°. The rotary inertias (`inertia_kgm2`, `hub_inertia_kgm2`) are
+    /// given independently of the density that the modal integrals use, so an inertia too
+    /// small for its link's mass distribution gives a kinetic energy that is negative for
+    /// some motions — a model no integrator can run (the first step would fail). The link
+    /// named is the one whose joint or mode meets the first non-positive LDLᵀ pivot.
+    fn check_positive_mass(&self) -> Result<(), ParamError> {
+        let angles = if L >= 2 { 36 } else { 1 };
+        for k in 0..angles {
+            let mut q = SVector::<T, N>::zeros();
+            for joint in 1..L {
+                q[joint] = cst::<T>(k as f64 * core::f64::consts::TAU / angles as f64);
+            }
+            if let Some(pivot) = first_non_positive_pivot(&self.mass_matrix(&q)) {
+                let link = if pivot < L {
+                    pivot
+                } else {
+                    (pivot - L) / M.max(1)
+                };
+                let link = link.min(L - 1);
+                return Err(ParamError {
+                    field: "inertia_kgm2",
+                    index: Some(link),
+                    group: "links",
+                    requirement: "too small for the link's mass distribution, modes and hubs: \
+                                  the mass matrix is not positive definite at zero deflection \
+                                  (raise inertia_kgm2 or hub_inertia_kgm2)",
+                    value: crate::validate::as_f64(self.params.links[link].inertia_kgm2),
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The [`OneLink`] constants, read off the generic M at q = 0 (so they are the model's
@@ -1074,4 +1109,31 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize> Plant<
         crate::ldlt::solve_upper_in_place(&mut mass, &mut unit)?;
         Ok(unit)
     }
+}
+
+/// Index of the first LDLᵀ pivot of the symmetric `m` that is not finite and > 0, or
+/// `None` when `m` is positive definite. Setup work only (construction-time checks).
+fn first_non_positive_pivot<T: RealField + Copy, const N: usize>(
+    m: &SMatrix<T, N, N>,
+) -> Option<usize> {
+    let mut l = SMatrix::<T, N, N>::zeros();
+    let mut d = SVector::<T, N>::zeros();
+    for j in 0..N {
+        let mut dj = m[(j, j)];
+        for k in 0..j {
+            dj -= l[(j, k)] * l[(j, k)] * d[k];
+        }
+        if dj <= T::zero() || !dj.is_finite() {
+            return Some(j);
+        }
+        d[j] = dj;
+        for i in (j + 1)..N {
+            let mut v = m[(i, j)];
+            for k in 0..j {
+                v -= l[(i, k)] * l[(j, k)] * d[k];
+            }
+            l[(i, j)] = v / dj;
+        }
+    }
+    None
 }
