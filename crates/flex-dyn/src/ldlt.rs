@@ -23,6 +23,25 @@ pub(crate) fn solve_upper_in_place<T: RealField + Copy, const N: usize>(
     a: &mut SMatrix<T, N, N>,
     b: &mut SVector<T, N>,
 ) -> Result<(), DynamicsError> {
+    solve_upper_reporting_pivot(a, b).map_err(|_| DynamicsError::MassMatrixNotPositiveDefinite)
+}
+
+/// Index of the first pivot of the symmetric `a` (upper triangle read) that is not positive
+/// and finite, or `None` when `a` is positive definite: [`solve_upper_in_place`]'s own
+/// factorization, for construction-time checks that name what failed.
+pub(crate) fn first_non_positive_pivot<T: RealField + Copy, const N: usize>(
+    a: &SMatrix<T, N, N>,
+) -> Option<usize> {
+    solve_upper_reporting_pivot(&mut a.clone_owned(), &mut SVector::zeros()).err()
+}
+
+/// [`solve_upper_in_place`], failing with the index of the pivot that is not positive and
+/// finite.
+#[inline(always)]
+fn solve_upper_reporting_pivot<T: RealField + Copy, const N: usize>(
+    a: &mut SMatrix<T, N, N>,
+    b: &mut SVector<T, N>,
+) -> Result<(), usize> {
     let mut inv_d = [T::zero(); N];
     for j in 0..N {
         // v_k = D_kk U_kj, from A_kj = Σ_{p<k} U_pk v_p + v_k (column k of U is final).
@@ -45,7 +64,7 @@ pub(crate) fn solve_upper_in_place<T: RealField + Copy, const N: usize>(
         }
         let pivot_ok = d > T::zero() && d.is_finite();
         if !pivot_ok {
-            return Err(DynamicsError::MassMatrixNotPositiveDefinite);
+            return Err(j);
         }
         a[(j, j)] = d;
         inv_d[j] = T::one() / d;

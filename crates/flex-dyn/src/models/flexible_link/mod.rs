@@ -408,7 +408,7 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
             for joint in 1..L {
                 q[joint] = cst::<T>(k as f64 * core::f64::consts::TAU / angles as f64);
             }
-            if let Some(pivot) = first_non_positive_pivot(&self.mass_matrix(&q)) {
+            if let Some(pivot) = crate::ldlt::first_non_positive_pivot(&self.mass_matrix(&q)) {
                 let link = if pivot < L {
                     pivot
                 } else {
@@ -1109,31 +1109,4 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize> Plant<
         crate::ldlt::solve_upper_in_place(&mut mass, &mut unit)?;
         Ok(unit)
     }
-}
-
-/// Index of the first LDLᵀ pivot of the symmetric `m` that is not finite and > 0, or
-/// `None` when `m` is positive definite. Setup work only (construction-time checks).
-fn first_non_positive_pivot<T: RealField + Copy, const N: usize>(
-    m: &SMatrix<T, N, N>,
-) -> Option<usize> {
-    let mut l = SMatrix::<T, N, N>::zeros();
-    let mut d = SVector::<T, N>::zeros();
-    for j in 0..N {
-        let mut dj = m[(j, j)];
-        for k in 0..j {
-            dj -= l[(j, k)] * l[(j, k)] * d[k];
-        }
-        if dj <= T::zero() || !dj.is_finite() {
-            return Some(j);
-        }
-        d[j] = dj;
-        for i in (j + 1)..N {
-            let mut v = m[(i, j)];
-            for k in 0..j {
-                v -= l[(i, k)] * l[(j, k)] * d[k];
-            }
-            l[(i, j)] = v / dj;
-        }
-    }
-    None
 }
