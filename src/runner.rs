@@ -976,12 +976,7 @@ fn check_implicit_friction<const L: usize, const N: usize>(
     d: &ArmData,
     setup: &Setup,
 ) -> Result<(), ScenarioError> {
-    let active = plant
-        .friction()
-        .joints()
-        .iter()
-        .filter(|j| j.is_active())
-        .count();
+    let active = plant.friction().active_coordinates().count();
     if active > 1 {
         return Err(err(
             "integrator",
@@ -993,16 +988,11 @@ fn check_implicit_friction<const L: usize, const N: usize>(
         ));
     }
     let h = setup.period_s / setup.substeps as f64;
-    // The largest κ over the configurations that matter: undeformed (the one-link arm's
-    // (M⁻¹)ᵢᵢ = 1/σ(δ) is largest there, σ growing with δᵀΦδ), and for two links over the
-    // elbow angle θ₂ (M depends on θ₂ only among the joints), at 10° spacing.
+    // The largest κ over the undeformed configurations (the one-link arm's (M⁻¹)ᵢᵢ = 1/σ(δ)
+    // is largest there, σ growing with δᵀΦδ), over the elbow angle for two links: the sweep
+    // the model's own positive-mass check uses.
     let mut kappa: Option<f64> = None;
-    let elbow_angles = if L >= 2 { 36 } else { 1 };
-    for k in 0..elbow_angles {
-        let mut q = SVector::<f64, N>::zeros();
-        if L >= 2 {
-            q[1] = k as f64 * std::f64::consts::TAU / elbow_angles as f64;
-        }
+    for q in Arm::<L, N>::undeformed_configurations() {
         let at = stage_stiffness(plant, &q, h).map_err(|e| err("integrator", format!("{e}")))?;
         kappa = match (kappa, at) {
             (Some(a), Some(b)) => Some(a.max(b)),

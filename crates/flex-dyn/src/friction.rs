@@ -179,6 +179,15 @@ impl<T: RealField + Copy, const N: usize> Friction<T, N> {
         &self.joints
     }
 
+    /// The coordinates with any friction ([`JointFriction::is_active`]).
+    pub fn active_coordinates(&self) -> impl Iterator<Item = usize> + '_ {
+        self.joints
+            .iter()
+            .enumerate()
+            .filter(|(_, j)| j.is_active())
+            .map(|(i, _)| i)
+    }
+
     /// Friction forces `F_i(q̇_i)` for all coordinates, N·m.
     pub fn forces(&self, qd: &SVector<T, N>) -> SVector<T, N> {
         let mut out = SVector::<T, N>::zeros();
@@ -208,13 +217,9 @@ pub struct WithFriction<T, P, const N: usize> {
 impl<T: RealField + Copy, P, const N: usize> WithFriction<T, P, N> {
     /// Attaches `friction` (already validated) to `plant`.
     pub fn new(plant: P, friction: Friction<T, N>) -> Self {
-        let mut active = friction
-            .joints
-            .iter()
-            .enumerate()
-            .filter(|(_, j)| j.is_active());
+        let mut active = friction.active_coordinates();
         let implicit = match (active.next(), active.next()) {
-            (Some((i, _)), None) => Some(i),
+            (Some(i), None) => Some(i),
             _ => None,
         };
         Self {

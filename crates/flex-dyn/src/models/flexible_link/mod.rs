@@ -401,13 +401,22 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
     /// small for its link's mass distribution gives a kinetic energy that is negative for
     /// some motions — a model no integrator can run (the first step would fail). The link
     /// named is the one whose joint or mode meets the first non-positive LDLᵀ pivot.
-    fn check_positive_mass(&self) -> Result<(), ParamError> {
+    /// The configurations setup checks sweep: zero deflection, every joint but the first at
+    /// the same angle, every 10° (M does not depend on the first joint's angle, nor on any
+    /// for one link, which gives the single configuration q = 0).
+    pub fn undeformed_configurations() -> impl Iterator<Item = SVector<T, N>> {
         let angles = if L >= 2 { 36 } else { 1 };
-        for k in 0..angles {
+        (0..angles).map(move |k| {
             let mut q = SVector::<T, N>::zeros();
             for joint in 1..L {
                 q[joint] = cst::<T>(k as f64 * core::f64::consts::TAU / angles as f64);
             }
+            q
+        })
+    }
+
+    fn check_positive_mass(&self) -> Result<(), ParamError> {
+        for q in Self::undeformed_configurations() {
             if let Some(pivot) = crate::ldlt::first_non_positive_pivot(&self.mass_matrix(&q)) {
                 let link = if pivot < L {
                     pivot
