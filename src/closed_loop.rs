@@ -1,9 +1,10 @@
-//! A fixed-rate closed loop: every control period the law reads the sensors and sets the
-//! torque, held (zero-order hold) while the plant integrates a fixed number of sub-steps.
+//! A recorded closed-loop run for tests and studies that build their own plant and law:
+//! [`run`] steps the one loop of the project, [`flex_ctrl::ClosedLoop`], and keeps every
+//! sample in a [`Trace`]. Scenario runs go through `simulate`, which steps the same loop.
 
-use flex_ctrl::{ControlLaw, Output};
+use flex_ctrl::{ClosedLoop, ControlLaw};
 use flex_dyn::nalgebra::{RealField, SVector};
-use flex_dyn::{integrate, Method, Plant, State};
+use flex_dyn::{Method, Plant, State};
 
 /// Timing of a closed-loop run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,36 +37,31 @@ pub struct Trace<T: RealField + Copy, const N: usize, const U: usize, Terms> {
     pub diverged_at: Option<T>,
 }
 
-/// How a run of [`run_with`] ended.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LoopEnd<T: RealField + Copy, const N: usize> {
-    /// State at the end of the run (or the last finite state).
-    pub final_state: State<T, N>,
-    /// True when the run stopped early: the state, the torque or a recorded row stopped being
-    /// finite (or the mass matrix singular).
-    pub diverged: bool,
-    /// Time of the last sample handed to `record` and accepted, when the run diverged.
-    pub diverged_at: Option<T>,
-}
-
 /// Runs `law` on `plant` from `start`. `measure` turns the plant state into what the law's
-/// sensors read at time t. Stops early, keeping everything computed so far, if the state stops
-/// being finite.
-///
-/// A sample whose torque is not finite is not recorded; `diverged_at` is then the previous
-/// sample's time (or the first sample's time when the very first torque is not finite).
+/// sensors read at time t. Stops early, keeping everything computed so far, if the torque or
+/// the state stops being finite; `diverged_at` is then the time of the last sample recorded
+/// (the start time when even the first torque is not finite).
 pub fn run<T, P, L, const N: usize, const U: usize>(
     plant: &P,
     law: &L,
-    measure: impl FnMut(T, &State<T, N>) -> L::Sensors,
+    mut measure: impl FnMut(T, &State<T, N>) -> L::Sensors,
     start: State<T, N>,
     timing: LoopTiming<T>,
 ) -> Trace<T, N, U, L::Terms>
 where
     T: RealField + Copy,
-    P: Plant<T, N, U>,
-    L: ControlLaw<T, U>,
+    P: Plant<T, N, U> + Clone,
+    L: ControlLaw<T, U> + Clone,
 {
+    let mut lp = ClosedLoop::<T, P, L, N, U, ()>::new(
+        plant.clone(),
+        law.clone(),
+        (),
+        start,
+        timing.control_period_s,
+        timing.substeps,
+        timing.method,
+    );
     let mut trace = Trace {
         t: Vec::with_capacity(timing.steps),
         state: Vec::with_capacity(timing.steps),
@@ -74,80 +70,22 @@ where
         final_state: start,
         diverged_at: None,
     };
-    let end = run_with(plant, law, measure, start, timing, |t, s, out| {
+    for _ in 0..timing.steps {
+        let t = lp.time_s();
+        let out = lp.control(&measure(t, &lp.state));
+        if !out.torque.iter().all(|u| u.is_finite()) {
+            trace.diverged_at = Some(trace.t.last().copied().unwrap_or(t));
+            break;
+        }
         trace.t.push(t);
-        trace.state.push(*s);
+        trace.state.push(lp.state);
         trace.torque.push(out.torque);
         trace.terms.push(out.terms);
-        true
-    });
-    trace.final_state = end.final_state;
-    trace.diverged_at = match (end.diverged, end.diverged_at) {
-        (true, None) => Some(T::zero()),
-        (_, at) => at,
-    };
+        if lp.advance(&out.torque).is_err() {
+            trace.diverged_at = Some(t);
+            break;
+        }
+    }
+    trace.final_state = lp.state;
     trace
-}
-
-/// The loop of [`run`] with the recording left to the caller: `record(t, state, output)` is
-/// called once per control sample, before the plant integrates over the period, and returns
-/// whether the sample is accepted (`false` ends the run as diverged — e.g. a recorded row that
-/// is no longer finite). `measure` may keep state (seeded sensor noise).
-///
-/// The run ends early, with `diverged` set and `diverged_at` the time of the last accepted
-/// sample, when the torque is not finite, the recorder rejects a sample, or the integration
-/// fails or leaves the finite range.
-pub fn run_with<T, P, L, const N: usize, const U: usize>(
-    plant: &P,
-    law: &L,
-    mut measure: impl FnMut(T, &State<T, N>) -> L::Sensors,
-    start: State<T, N>,
-    timing: LoopTiming<T>,
-    mut record: impl FnMut(T, &State<T, N>, &Output<T, U, L::Terms>) -> bool,
-) -> LoopEnd<T, N>
-where
-    T: RealField + Copy,
-    P: Plant<T, N, U>,
-    L: ControlLaw<T, U>,
-{
-    let mut ctrl = law.initial_state();
-    let mut s = start;
-    let mut last: Option<T> = None;
-    for k in 0..timing.steps {
-        let t = timing.control_period_s * flex_dyn::nalgebra::convert::<f64, T>(k as f64);
-        let out = law.update(&mut ctrl, t, &measure(t, &s));
-        if !out.torque.iter().all(|u| u.is_finite()) || !record(t, &s, &out) {
-            // The time of the last recorded sample; a run that fails at its very first sample
-            // (a finite but absurd initial state) reports its start time, so a diverged run
-            // always says when.
-            return LoopEnd {
-                final_state: s,
-                diverged: true,
-                diverged_at: Some(last.unwrap_or(t)),
-            };
-        }
-        last = Some(t);
-        match integrate(
-            plant,
-            timing.method,
-            &s,
-            &out.torque,
-            timing.control_period_s,
-            timing.substeps,
-        ) {
-            Ok(next) if next.is_finite() => s = next,
-            _ => {
-                return LoopEnd {
-                    final_state: s,
-                    diverged: true,
-                    diverged_at: Some(t),
-                };
-            }
-        }
-    }
-    LoopEnd {
-        final_state: s,
-        diverged: false,
-        diverged_at: None,
-    }
 }

@@ -1,25 +1,39 @@
 //! # flexarm — dynamics and control of flexible robot arms
 //!
 //! The root package: the `std` side of the project over the two `no_std` cores, re-exported
-//! as [`dyn_core`] and [`ctrl`]:
-//! - [`scenario`]: the scenario schema (TOML, JSON, `serde_json::Value`) and its validation;
-//! - [`runner`]: [`simulate`] and the text/value front doors, building plant, controller and
-//!   reference once and recording a [`SimResult`];
-//! - [`metrics`]: the summary figures;
-//! - [`closed_loop`]: the fixed-rate loop with zero-order hold.
+//! as [`dyn_core`] and [`ctrl`]. Modules by job:
+//! - [`api`]: [`simulate`] and the text/value front doors, [`validate`];
+//! - [`scenario`]: the scenario schema (TOML, JSON, `serde_json::Value`), its parsing with
+//!   field paths, and the one preset-merge rule;
+//! - [`families`]: one module per plant family (flexible arm, two-segment arm, elastic
+//!   joints) turning a scenario into a typed closed loop, handed to a [`families::Visit`];
+//! - [`setup`]: timing, start state and limits every family shares;
+//! - [`sensors`]: the laws' sensor channels and the seeded measurement noise;
+//! - [`reference`]: the scenario's reference as a trajectory;
+//! - `record`: the recorder behind [`simulate`] ([`SimResult`], [`metrics`]);
+//! - [`shipped`]: the shipped scenarios, embedded, by name; [`experiment`]: their closed loops
+//!   by name for tools;
+//! - [`closed_loop`]: a recorded run of a hand-built plant and law (tests).
 //!
-//! See `docs/scenarios.md` for every field, unit and default.
+//! Every front end steps the one loop, [`ctrl::ClosedLoop`]. See `docs/scenarios.md` for
+//! every field, unit and default and `docs/architecture.md` for the picture.
 
 pub use flex_ctrl as ctrl;
 pub use flex_dyn as dyn_core;
 
+pub mod api;
 pub mod closed_loop;
-pub mod experiments;
+pub mod experiment;
+pub mod families;
 pub mod metrics;
+mod record;
+pub mod reference;
 pub mod result;
-pub mod runner;
 pub mod scenario;
+pub mod sensors;
+pub mod setup;
+pub mod shipped;
 
+pub use api::{simulate, simulate_json, simulate_toml, simulate_value, validate};
 pub use result::{FlexarmError, Metrics, ScenarioError, SimResult, SimulationError, Table};
-pub use runner::{simulate, simulate_json, simulate_toml, simulate_value, validate};
 pub use scenario::Scenario;

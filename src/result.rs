@@ -5,6 +5,7 @@
 //! per control sample.
 
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::fmt;
 
 /// A row-major table: `rows` samples of `columns` values each.
@@ -81,6 +82,10 @@ pub struct SimResult {
     pub energy: Vec<f64>,
     /// Names of the columns of `q` (e.g. `theta1`, `delta11`).
     pub coordinate_names: Vec<String>,
+    /// What each part of the law did, one table per name and a row per sample: the command
+    /// before the actuator limits (`unsaturated`) and the law's own terms (`proportional`,
+    /// `gravity`, `fast`, … — per law, `flex_ctrl::NamedTerms`; flags as 0/1).
+    pub terms: BTreeMap<String, Table>,
     /// Summary figures.
     pub metrics: Metrics,
     /// True when the state stopped being finite before the end.

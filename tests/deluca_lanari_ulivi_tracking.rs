@@ -90,7 +90,7 @@ fn indirect(reference: Polynomial<f64, 1>) -> IndirectRegulator<f64, Polynomial<
     IndirectRegulator::new(
         &arm(),
         reference,
-        &Poles::seed002(),
+        &Poles::de_luca_lanari_ulivi(),
         TorqueLimits::unlimited(),
     )
     .expect("valid indirect regulator")
@@ -150,10 +150,10 @@ fn reference_deformation_solves_eq27_and_eq28_p4_has_a_sign_slip() {
     for i in 0..=10 {
         let t = i as f64 * 0.1;
         let r = dref.reference(&q.sample(t));
-        let eq27 = (b + c) * r.output_accel_rad_per_s2
-            + 0.5 * (b - c) * r.deflection_accel_rad_per_s2
+        let eq27 = (b + c) * r.output_accel_rad_s2
+            + 0.5 * (b - c) * r.deflection_accel_rad_s2
             + k * r.deflection_rad
-            + d2 * r.deflection_rate_rad_per_s;
+            + d2 * r.deflection_rate_rad_s;
         assert!(eq27.abs() < 1e-14, "eq. 27 residual {eq27} at t = {t}");
     }
     println!("p = {p:?} (paper's printed p4 = {printed_p4:e})");
@@ -164,7 +164,7 @@ fn linear_regulator_pi_delta_row_equals_eq28() {
     let law = LinearRegulator::new(
         &arm(),
         quintic(),
-        &Poles::seed002(),
+        &Poles::de_luca_lanari_ulivi(),
         TorqueLimits::unlimited(),
     )
     .expect("valid");
@@ -189,7 +189,7 @@ fn linear_regulator_pi_delta_row_equals_eq28() {
 #[test]
 fn pole_placement_gives_the_requested_characteristic_polynomial() {
     let m = model();
-    let poles = Poles::seed002();
+    let poles = Poles::de_luca_lanari_ulivi();
     let want = poles.characteristic_polynomial();
     // 1300 · 1525, 40 · 1525 + 60 · 1300, 1300 + 1525 + 40 · 60, 100.
     assert_eq!(want, [1_982_500.0, 139_000.0, 5225.0, 100.0]);
@@ -259,7 +259,7 @@ fn direct(reference: Polynomial<f64, 1>) -> DirectRegulator<f64, Polynomial<f64,
     DirectRegulator::new(
         &arm(),
         reference,
-        &Poles::seed002(),
+        &Poles::de_luca_lanari_ulivi(),
         TorqueLimits::unlimited(),
     )
     .expect("valid direct regulator")
@@ -269,7 +269,7 @@ fn mixed(reference: Polynomial<f64, 1>) -> MixedRegulator<f64, Polynomial<f64, 1
     MixedRegulator::new(
         &arm(),
         reference,
-        &Poles::seed002(),
+        &Poles::de_luca_lanari_ulivi(),
         TorqueLimits::unlimited(),
     )
     .expect("valid mixed regulator")
@@ -279,7 +279,7 @@ fn linear(reference: Polynomial<f64, 1>) -> LinearRegulator<f64, Polynomial<f64,
     LinearRegulator::new(
         &arm(),
         reference,
-        &Poles::seed002(),
+        &Poles::de_luca_lanari_ulivi(),
         TorqueLimits::unlimited(),
     )
     .expect("valid linear regulator")

@@ -75,7 +75,7 @@ fn nested(a: &Arm) -> FeliuNestedLoops<f64> {
 fn nested_with(a: &Arm, lim: f64, wr: f64) -> FeliuNestedLoops<f64> {
     FeliuNestedLoops::new(NestedLoopDesign {
         sample_period_s: H,
-        motor_inertia_kgm2: a.params().links[0].hub_inertia_kgm2,
+        motor_inertia_kg_m2: a.params().links[0].hub_inertia_kg_m2,
         inner_bandwidth_rad_s: 80.0,
         first_mode_rad_s: a.modes()[0].omega_rad_s[0],
         outer: BANDWIDTH,
@@ -112,7 +112,7 @@ fn timing() -> LoopTiming<f64> {
     }
 }
 
-fn simulate<L: ControlLaw<f64, 1, Sensors = ArmSensors<f64>>>(
+fn simulate<L: ControlLaw<f64, 1, Sensors = ArmSensors<f64>> + Clone>(
     p: &Plant3,
     law: &L,
 ) -> Trace<f64, 3, 1, L::Terms> {

@@ -371,7 +371,7 @@ fn non_physical_link_parameters_are_rejected_with_the_field_named() {
         ("density_kg_m", |p, v| p.links[1].density_kg_m = v),
         ("mass_kg", |p, v| p.links[1].mass_kg = v),
         ("com_m", |p, v| p.links[1].com_m = v),
-        ("inertia_kgm2", |p, v| p.links[1].inertia_kgm2 = v),
+        ("inertia_kg_m2", |p, v| p.links[1].inertia_kg_m2 = v),
         ("flexural_rigidity_nm2", |p, v| {
             p.links[1].flexural_rigidity_nm2 = v
         }),
@@ -402,17 +402,17 @@ fn non_physical_link_parameters_are_rejected_with_the_field_named() {
 fn negative_or_non_finite_loads_and_damping_are_rejected() {
     let e = rejected(|p| p.links[0].hub_mass_kg = -1.0);
     assert_eq!(e.to_string(), "links[0].hub_mass_kg: must be >= 0, got -1");
-    let e = rejected(|p| p.links[0].hub_inertia_kgm2 = f64::NAN);
+    let e = rejected(|p| p.links[0].hub_inertia_kg_m2 = f64::NAN);
     assert_eq!(
         (e.field, e.requirement),
-        ("hub_inertia_kgm2", "must be finite")
+        ("hub_inertia_kg_m2", "must be finite")
     );
     let e = rejected(|p| p.payload_mass_kg = -0.1);
     assert_eq!(e.to_string(), "payload_mass_kg: must be >= 0, got -0.1");
-    let e = rejected(|p| p.payload_inertia_kgm2 = f64::INFINITY);
+    let e = rejected(|p| p.payload_inertia_kg_m2 = f64::INFINITY);
     assert_eq!(
         (e.field, e.requirement),
-        ("payload_inertia_kgm2", "must be finite")
+        ("payload_inertia_kg_m2", "must be finite")
     );
     let e = rejected(|p| p.gravity_m_s2 = -9.81);
     assert_eq!(e.field, "gravity_m_s2");
@@ -438,7 +438,7 @@ fn one_link_arm<T: flex_dyn::nalgebra::RealField + Copy, const M: usize, const N
     let c = |x: f64| flex_dyn::nalgebra::convert::<f64, T>(x);
     let mut p = FlexibleArmParams::<T, 1>::feliu_light_arm();
     p.gravity_m_s2 = c(g0);
-    p.payload_inertia_kgm2 = c(0.004);
+    p.payload_inertia_kg_m2 = c(0.004);
     p.links[0].hub_mass_kg = c(0.3);
     FlexibleLinkArm::new(p).expect("valid")
 }
@@ -608,17 +608,17 @@ fn inverse_mass_column_of_the_two_link_arm_equals_the_full_solve() {
 
 /// The rotary inertias are parameters of their own (the paper's J_o = 0.0083 kg m² is not the
 /// 0.0417 of its uniform 1 kg/m density about the joint), so a hub inertia too small to cover
-/// that gap leaves M indefinite; construction refuses it, naming a link's `inertia_kgm2`, where
+/// that gap leaves M indefinite; construction refuses it, naming a link's `inertia_kg_m2`, where
 /// before the first integration step failed. The paper's 0.1 kg m² hubs pass, with margin.
 #[test]
 fn construction_rejects_an_indefinite_mass_matrix() {
     let mut params = FlexibleArmParams::<f64, 2>::de_luca_siciliano();
-    params.links[0].hub_inertia_kgm2 = 0.01;
-    params.links[1].hub_inertia_kgm2 = 0.01;
+    params.links[0].hub_inertia_kg_m2 = 0.01;
+    params.links[1].hub_inertia_kg_m2 = 0.01;
     let e = TwoLinkFlexibleArm::new(params).expect_err("indefinite M at zero deflection");
     let text = e.to_string();
     println!("{text}");
-    assert_eq!((e.group, e.field), ("links", "inertia_kgm2"));
+    assert_eq!((e.group, e.field), ("links", "inertia_kg_m2"));
     assert!(e.index.is_some_and(|i| i < 2), "{e:?}");
     assert!(
         text.contains("positive definite") && text.contains("0.0083"),
@@ -626,7 +626,7 @@ fn construction_rejects_an_indefinite_mass_matrix() {
     );
     // The same data with the rotary inertia of the uniform link about its joint is accepted.
     for link in &mut params.links {
-        link.inertia_kgm2 = link.mass_kg * link.length_m * link.length_m / 3.0;
+        link.inertia_kg_m2 = link.mass_kg * link.length_m * link.length_m / 3.0;
     }
     assert!(TwoLinkFlexibleArm::new(params).is_ok());
     assert!(TwoLinkFlexibleArm::<f64>::new(FlexibleArmParams::de_luca_siciliano()).is_ok());

@@ -295,7 +295,7 @@ fn same_run_twice_is_bit_identical() {
 #[test]
 fn wrapper_leaves_the_plant_unchanged() {
     let arm = TwoSegmentArm::new(TwoSegmentParams {
-        gravity_mps2: 9.81,
+        gravity_m_s2: 9.81,
         ..TwoSegmentParams::paper()
     })
     .expect("valid");

@@ -605,8 +605,8 @@ fn taghirad_khosravi_two_link_composite_tracks_eq88_under_saturation() {
         free.metrics.peak_torque
     );
     assert!(free.metrics.peak_torque > 100.0);
-    // The reference is eq. 88 as printed, `ExponentialReference::seed004_eq88`, bit for bit.
-    let eq88 = ExponentialReference::<f64, 2>::seed004_eq88();
+    // The reference is eq. 88 as printed, `ExponentialReference::taghirad_khosravi_two_link`, bit for bit.
+    let eq88 = ExponentialReference::<f64, 2>::taghirad_khosravi_two_link();
     for (k, t) in file.t.iter().enumerate() {
         assert_eq!(file.reference.row(k), eq88.sample(*t).position().as_slice());
     }
@@ -1193,7 +1193,7 @@ fn rule_wrong_type() {
 fn rule_non_physical_value_reuses_the_constructors_errors() {
     let text = scenario_text("deluca_siciliano_eq8").replace(
         "preset = \"de_luca_siciliano\"",
-        "preset = \"de_luca_siciliano\"\nlinks = [\n{ length_m = 0.5, density_kg_m = 1.0, mass_kg = 0.5, com_m = 0.25, inertia_kgm2 = 0.0083, flexural_rigidity_nm2 = 10.0, hub_mass_kg = 1.0, hub_inertia_kgm2 = 0.1 },\n{ length_m = -0.5, density_kg_m = 1.0, mass_kg = 0.5, com_m = 0.25, inertia_kgm2 = 0.0083, flexural_rigidity_nm2 = 10.0, hub_mass_kg = 1.0, hub_inertia_kgm2 = 0.1 }]",
+        "preset = \"de_luca_siciliano\"\nlinks = [\n{ length_m = 0.5, density_kg_m = 1.0, mass_kg = 0.5, com_m = 0.25, inertia_kg_m2 = 0.0083, flexural_rigidity_nm2 = 10.0, hub_mass_kg = 1.0, hub_inertia_kg_m2 = 0.1 },\n{ length_m = -0.5, density_kg_m = 1.0, mass_kg = 0.5, com_m = 0.25, inertia_kg_m2 = 0.0083, flexural_rigidity_nm2 = 10.0, hub_mass_kg = 1.0, hub_inertia_kg_m2 = 0.1 }]",
     );
     match simulate_toml(&text) {
         Err(e) => assert_eq!(

@@ -72,7 +72,7 @@ fn non_positive_pivots_are_errors_as_with_cholesky() {
 #[test]
 fn two_segment_cramer_solve_matches_the_generic_cholesky_path() {
     let vertical = TwoSegmentArm::new(TwoSegmentParams {
-        gravity_mps2: 9.81,
+        gravity_m_s2: 9.81,
         ..TwoSegmentParams::paper()
     })
     .expect("valid");

@@ -632,7 +632,7 @@ fn two_law(parts: CompositeParts<f64, 2>, limit: Option<f64>) -> TwoLaw {
             ki: Vector2::new(50.0, 50.0),
         },
         parts,
-        ExponentialReference::seed004_eq88(),
+        ExponentialReference::taghirad_khosravi_two_link(),
         match limit {
             Some(l) => TorqueLimits::symmetric(Vector2::repeat(l)).unwrap(),
             None => TorqueLimits::unlimited(),
@@ -661,7 +661,7 @@ fn run_two<P: Plant<f64, 4, 2>>(
 }
 
 fn two_norms(trace: &Trace<f64, 4, 2, CompositeTerms<f64, 2>>) -> Norms {
-    norms(trace, &ExponentialReference::<f64, 2>::seed004_eq88(), 3.0)
+    norms(trace, &ExponentialReference::<f64, 2>::taghirad_khosravi_two_link(), 3.0)
 }
 
 fn saturated_samples(trace: &Trace<f64, 4, 2, CompositeTerms<f64, 2>>) -> usize {

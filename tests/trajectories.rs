@@ -408,7 +408,7 @@ fn every_derivative_is_the_finite_difference_of_the_one_below() -> TestResult {
     check_derivatives("exponential", &exponential::<f64>()?, 0.5, 8.0, 4);
     check_derivatives(
         "eq. 88 as printed",
-        &ExponentialReference::<f64, 2>::seed004_eq88(),
+        &ExponentialReference::<f64, 2>::taghirad_khosravi_two_link(),
         0.0,
         8.0,
         5,
@@ -522,8 +522,8 @@ fn f32_evaluation_agrees_with_f64() -> TestResult {
     );
     assert_f32_matches_f64(
         "eq. 88",
-        &ExponentialReference::<f32, 2>::seed004_eq88(),
-        &ExponentialReference::<f64, 2>::seed004_eq88(),
+        &ExponentialReference::<f32, 2>::taghirad_khosravi_two_link(),
+        &ExponentialReference::<f64, 2>::taghirad_khosravi_two_link(),
         0.0,
         8.0,
     );
@@ -590,7 +590,7 @@ fn seed004_eq88_is_the_rounded_rest_to_rest_exponential() -> TestResult {
         1.0,
         1.2,
     ))?;
-    let printed = ExponentialReference::<f64, 2>::seed004_eq88();
+    let printed = ExponentialReference::<f64, 2>::taghirad_khosravi_two_link();
     // Exact weights: π/2 · 5 and −π/2 · 6; the paper prints 7.8539 and −9.428.
     assert_close("weight 1", exact.weights()[0][0], 2.5 * PI, 1e-15, 0.0);
     assert_close("weight 2", exact.weights()[1][0], -3.0 * PI, 1e-15, 0.0);

@@ -17,7 +17,7 @@ const RATE_SCALE: [f64; 2] = [4.0, 6.0];
 
 fn vertical_arm() -> TwoSegmentArm<f64> {
     TwoSegmentArm::new(TwoSegmentParams {
-        gravity_mps2: 9.81,
+        gravity_m_s2: 9.81,
         ..TwoSegmentParams::paper()
     })
     .expect("valid parameters")
@@ -125,13 +125,13 @@ fn energy_conserved_without_damping() {
     .expect("valid parameters");
     let soft_vertical = TwoSegmentArm::new(TwoSegmentParams {
         stiffness_nm_per_rad: 1.0,
-        gravity_mps2: 9.81,
+        gravity_m_s2: 9.81,
         ..undamped
     })
     .expect("valid parameters");
     let paper = TwoSegmentArm::new(undamped).expect("valid");
     let vertical = TwoSegmentArm::new(TwoSegmentParams {
-        gravity_mps2: 9.81,
+        gravity_m_s2: 9.81,
         ..undamped
     })
     .expect("valid");
@@ -297,9 +297,9 @@ fn rejects_negative_spring_damping() {
 #[test]
 fn rejects_negative_gravity() {
     rejected(
-        with(|p| p.gravity_mps2 = -9.81),
-        "gravity_mps2",
-        "gravity_mps2: must be >= 0, got -9.81",
+        with(|p| p.gravity_m_s2 = -9.81),
+        "gravity_m_s2",
+        "gravity_m_s2: must be >= 0, got -9.81",
     );
 }
 

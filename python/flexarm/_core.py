@@ -57,6 +57,9 @@ class Result:
     ``t`` and ``energy`` are 1-D; ``q``, ``qd``, ``u``, ``tip``, ``reference`` and ``error``
     are 2-D (samples × columns). ``diverged`` says the state stopped being finite before the
     end; the arrays then stop at ``diverged_at``, the time of the last finite sample.
+    ``terms`` holds what each part of the law did, one 2-D array per name (samples ×
+    actuators or axes): ``unsaturated`` (the command before the actuator limits) and the law's
+    own terms (``proportional``, ``gravity``, ``fast``, …; flags as 0/1).
     """
 
     t: np.ndarray
@@ -68,6 +71,7 @@ class Result:
     error: np.ndarray
     energy: np.ndarray
     coordinate_names: List[str]
+    terms: Dict[str, np.ndarray]
     metrics: Metrics
     diverged: bool
     diverged_at: Optional[float]
@@ -79,6 +83,11 @@ class Result:
             array.flags.writeable = False
             setattr(self, key, array)
         self.coordinate_names = list(raw["coordinate_names"])
+        self.terms = {}
+        for key, value in dict(raw.get("terms", {})).items():
+            array = np.asarray(value, dtype=np.float64)
+            array.flags.writeable = False
+            self.terms[str(key)] = array
         self.metrics = Metrics(**raw["metrics"])
         self.diverged = bool(raw["diverged"])
         self.diverged_at = raw["diverged_at"]
@@ -119,6 +128,7 @@ class Result:
         suffix = out.suffix.lower()
         if suffix == ".npz":
             payload: Dict[str, Any] = dict(self.arrays())
+            payload.update({f"terms/{k}": v for k, v in self.terms.items()})
             payload["coordinate_names"] = np.array(self.coordinate_names, dtype=str)
             payload["summary"] = np.array(json.dumps(self.summary()))
             np.savez(out, **payload)

@@ -5,6 +5,7 @@
 //! which buffer their content and so lose the path below the section; each variant is then
 //! deserialized with `serde_path_to_error`, and unknown fields are denied at every level.
 
+pub(crate) mod merge;
 mod schema;
 
 pub use schema::*;
@@ -97,6 +98,7 @@ impl Scenario {
             actuator: rest.actuator,
             sensors: rest.sensors,
             metrics: rest.metrics,
+            validation: rest.validation,
         })
     }
 

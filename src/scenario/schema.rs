@@ -46,6 +46,10 @@ pub struct Scenario {
     /// Metric options.
     #[serde(default)]
     pub metrics: MetricsSpec,
+    /// The paper checks of this experiment (quantity, the paper's value, tolerance), read by
+    /// `python -m flexarm validate`; the runner does not look inside.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub validation: Option<serde_json::Value>,
 }
 
 pub(crate) fn default_substeps() -> usize {
@@ -74,6 +78,8 @@ pub(crate) struct TopLevel {
     pub sensors: Option<SensorSpec>,
     #[serde(default)]
     pub metrics: MetricsSpec,
+    #[serde(default)]
+    pub validation: Option<serde_json::Value>,
 }
 
 /// Integration method.
@@ -178,7 +184,7 @@ pub struct FlexibleArmSpec {
     pub payload_mass_kg: Option<f64>,
     /// Payload rotary inertia (kg m²).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub payload_inertia_kgm2: Option<f64>,
+    pub payload_inertia_kg_m2: Option<f64>,
     /// Gravity along −y of the plane of motion (m/s²); 0 for a horizontal plane.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gravity_m_s2: Option<f64>,
@@ -203,13 +209,13 @@ pub struct LinkSpec {
     /// Centre of mass distance from the joint (m).
     pub com_m: f64,
     /// Inertia about the joint (kg m²).
-    pub inertia_kgm2: f64,
+    pub inertia_kg_m2: f64,
     /// Flexural rigidity EI (N m²).
     pub flexural_rigidity_nm2: f64,
     /// Hub mass at this link's joint (kg).
     pub hub_mass_kg: f64,
     /// Hub rotor inertia (kg m²).
-    pub hub_inertia_kgm2: f64,
+    pub hub_inertia_kg_m2: f64,
 }
 
 /// Modal damping: `"none"`, `{ sqrt_stiffness = 0.1 }` (d = f √k) or `{ ratio = 0.01 }` (ζ).
@@ -262,7 +268,7 @@ pub struct TwoSegmentSpec {
     pub spring_damping_nms_per_rad: Option<f64>,
     /// Gravity (m/s²); 0 is the paper's horizontal plane.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub gravity_mps2: Option<f64>,
+    pub gravity_m_s2: Option<f64>,
 }
 
 /// `single_link_elastic_joint`: a preset and/or explicit fields (explicit fields override the

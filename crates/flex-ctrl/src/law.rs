@@ -16,7 +16,7 @@ pub trait ControlLaw<T: RealField + Copy, const U: usize> {
     /// reset.
     type State: Clone;
     /// The law's terms (feedforward, P, D, fast/slow parts…) for plotting and debugging.
-    type Terms: Clone + Copy;
+    type Terms: Clone + Copy + NamedTerms<T>;
 
     /// The state at start-up or after a reset.
     fn initial_state(&self) -> Self::State;
@@ -32,6 +32,27 @@ pub trait ControlLaw<T: RealField + Copy, const U: usize> {
     /// Returns `state` to its start-up value.
     fn reset(&self, state: &mut Self::State) {
         *state = self.initial_state();
+    }
+}
+
+/// A law's terms as named series, for recording and plotting what each part of a law did.
+pub trait NamedTerms<T> {
+    /// Calls `f(name, values)` for every term, always in the same order and with the same
+    /// lengths: one value per actuator or axis, a flag as 0 or 1.
+    fn for_each_term(&self, f: &mut dyn FnMut(&'static str, &[T]));
+}
+
+/// A law without terms to show.
+impl<T> NamedTerms<T> for () {
+    fn for_each_term(&self, _f: &mut dyn FnMut(&'static str, &[T])) {}
+}
+
+/// A flag as a recorded value.
+pub(crate) fn flag<T: RealField + Copy>(on: bool) -> T {
+    if on {
+        T::one()
+    } else {
+        T::zero()
     }
 }
 

@@ -9,9 +9,11 @@
 //! paths, each yielding position and derivatives up to the 5th order.
 #![cfg_attr(not(feature = "std"), no_std)]
 
+pub mod closed_loop;
 pub mod law;
 pub mod laws;
 pub mod trajectory;
 mod validate;
 
-pub use law::{ControlLaw, Output, TorqueLimits};
+pub use closed_loop::{ClosedLoop, StepError};
+pub use law::{ControlLaw, NamedTerms, Output, TorqueLimits};

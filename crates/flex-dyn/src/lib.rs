@@ -34,6 +34,7 @@ pub mod integrate;
 mod ldlt;
 pub mod models;
 pub mod plant;
+pub mod random;
 pub mod validate;
 
 pub use error::{DynamicsError, ParamError};

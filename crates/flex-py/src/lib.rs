@@ -98,6 +98,11 @@ fn result_dict(py: Python<'_>, r: SimResult) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("error", table_array(py, r.error)?)?;
     d.set_item("energy", r.energy.into_pyarray(py))?;
     d.set_item("coordinate_names", r.coordinate_names)?;
+    let terms = PyDict::new(py);
+    for (name, table) in r.terms {
+        terms.set_item(name, table_array(py, table)?)?;
+    }
+    d.set_item("terms", terms)?;
     let m = PyDict::new(py);
     m.set_item("max_error", r.metrics.max_error)?;
     m.set_item("rms_error", r.metrics.rms_error)?;

@@ -74,6 +74,10 @@ pub struct DeLucaSicilianoTerms<T: RealField + Copy, const L: usize> {
     pub gravity: SVector<T, L>,
 }
 
+/// The field [`DeLucaSiciliano::new`] names when the set point θ_des is not finite (the
+/// identifier its [`ParamError::field`] carries, for callers that place the error).
+pub const SET_POINT_FIELD: &str = "theta_des_rad";
+
 /// The joint PD+ regulator of seed 001 (eq. 8 or eq. 30) for an L-link flexible arm with M
 /// modes per link. Holds a copy of the arm model for the gravity terms.
 #[derive(Debug, Clone, PartialEq)]
@@ -125,7 +129,7 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
         for (i, x) in theta_des_rad.iter().enumerate() {
             if !x.is_finite() {
                 return Err(ParamError {
-                    field: "theta_des_rad",
+                    field: SET_POINT_FIELD,
                     index: Some(i),
                     group: "",
                     requirement: "must be finite",
@@ -331,5 +335,13 @@ pub fn tip_set_point<T: RealField + Copy, const M: usize, const N: usize>(
         Err(SetPointError::NotConverged {
             residual_m: residual_m.to_subset().unwrap_or(f64::NAN),
         })
+    }
+}
+
+impl<T: RealField + Copy, const L: usize> crate::NamedTerms<T> for DeLucaSicilianoTerms<T, L> {
+    fn for_each_term(&self, f: &mut dyn FnMut(&'static str, &[T])) {
+        f("proportional", self.proportional.as_slice());
+        f("derivative", self.derivative.as_slice());
+        f("gravity", self.gravity.as_slice());
     }
 }

@@ -54,9 +54,14 @@ use flex_dyn::validate::{non_negative_axes, positive, positive_axes, Field};
 use flex_dyn::ParamError;
 use nalgebra::{RealField, SMatrix, SVector};
 
+/// The field [`ElasticJointComposite::new`] names when the control period is not > 0 (the
+/// identifier its [`ParamError::field`] carries, for callers that place the error).
+pub const PERIOD_FIELD: &str = "period_s";
+
 /// What the composite laws measure, per joint: link angle and rate, motor angle and rate
 /// (motor side scaled by the gear ratio, as in the plant's `q = (q_link | q_motor)`), rad and
 /// rad/s.
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointSensors<T: RealField + Copy, const LINKS: usize> {
     /// Link angles `q₁` (rad).
@@ -340,7 +345,7 @@ where
             non_negative_axes("fast_kp", &fast.kp)?;
             non_negative_axes("fast_kv", &fast.kv)?;
         }
-        let period_s = positive(Field::top("period_s"), period_s)?;
+        let period_s = positive(Field::top(PERIOD_FIELD), period_s)?;
         Ok(Self {
             model,
             rigid,
@@ -516,5 +521,18 @@ where
             }
         }
         out
+    }
+}
+
+impl<T: RealField + Copy, const LINKS: usize> crate::NamedTerms<T> for CompositeTerms<T, LINKS> {
+    fn for_each_term(&self, f: &mut dyn FnMut(&'static str, &[T])) {
+        f("error_rad", self.error_rad.as_slice());
+        f("rigid", self.rigid.as_slice());
+        f("corrective", self.corrective.as_slice());
+        f("fast", self.fast.as_slice());
+        f("manifold", self.manifold.as_slice());
+        f("elastic_torque", self.elastic_torque.as_slice());
+        f("eta", self.eta.as_slice());
+        f("eta_rate", self.eta_rate.as_slice());
     }
 }

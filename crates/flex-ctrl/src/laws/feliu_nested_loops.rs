@@ -89,6 +89,35 @@ use crate::validate::{error, positive};
 use flex_dyn::ParamError;
 use nalgebra::{RealField, Vector1};
 
+/// The fields [`FeliuNestedLoops::new`] and [`JointPd`] name when they reject a design: the
+/// identifiers their [`ParamError::field`] carries, for callers that place the error (a
+/// scenario takes the sample period from its rate, the motor inertia and first mode from the
+/// arm model, the limit from its actuator).
+pub mod field {
+    /// [`NestedLoopDesign::sample_period_s`](super::NestedLoopDesign::sample_period_s).
+    pub const SAMPLE_PERIOD: &str = "sample_period_s";
+    /// [`NestedLoopDesign::motor_inertia_kg_m2`](super::NestedLoopDesign::motor_inertia_kg_m2).
+    pub const MOTOR_INERTIA: &str = "motor_inertia_kg_m2";
+    /// [`NestedLoopDesign::first_mode_rad_s`](super::NestedLoopDesign::first_mode_rad_s).
+    pub const FIRST_MODE: &str = "first_mode_rad_s";
+    /// The actuator limit of either law.
+    pub const TORQUE_LIMIT: &str = "torque_limit_nm";
+    /// [`NestedLoopDesign::tip_setpoint_rad`](super::NestedLoopDesign::tip_setpoint_rad).
+    pub const TIP_SETPOINT: &str = "tip_setpoint_rad";
+    /// The joint PD's set point.
+    pub const SETPOINT: &str = "setpoint_rad";
+    /// A [`Bandwidth`](super::Bandwidth)'s natural frequency.
+    pub const NATURAL_FREQ: &str = "natural_freq_rad_s";
+    /// A [`Bandwidth`](super::Bandwidth)'s damping ratio.
+    pub const DAMPING_RATIO: &str = "damping_ratio";
+}
+use field::{
+    DAMPING_RATIO as DAMPING_RATIO_FIELD, FIRST_MODE as FIRST_MODE_FIELD,
+    MOTOR_INERTIA as MOTOR_INERTIA_FIELD, NATURAL_FREQ as NATURAL_FREQ_FIELD,
+    SAMPLE_PERIOD as SAMPLE_PERIOD_FIELD, SETPOINT as SETPOINT_FIELD,
+    TIP_SETPOINT as TIP_SETPOINT_FIELD, TORQUE_LIMIT as TORQUE_LIMIT_FIELD,
+};
+
 /// `x`, or zero when `|x| < 10⁻³⁰`. With the tip at rest the rate filter decays
 /// geometrically and, in f64, gets stuck on a subnormal value (`τ x / (τ + h)` rounds back to
 /// `x` there), on which every later update's arithmetic runs many times slower on x86. A rate
@@ -136,7 +165,7 @@ pub struct NestedLoopDesign<T> {
     /// Control period h, s (1e-3 for 1 kHz); the integrator and the tip-rate filter use it.
     pub sample_period_s: T,
     /// Motor (rotor + hub) inertia `J_m` the inner loop is designed on, kg m².
-    pub motor_inertia_kgm2: T,
+    pub motor_inertia_kg_m2: T,
     /// Inner-loop triple-pole frequency `ω_i`, rad/s. Must satisfy `ω_i ≥ 3 max(ω₀, ω_o)`
     /// (well above the first mode and the outer loop, so the joint is a near-ideal servo
     /// there) and `ω_i h ≤ 0.2` (so a continuous-time design survives 1-sample sampling).
@@ -216,13 +245,13 @@ pub struct NestedLoopTerms<T> {
 }
 
 fn check_limit<T: RealField + Copy>(torque_limit_nm: T) -> Result<TorqueLimits<T, 1>, ParamError> {
-    positive("torque_limit_nm", torque_limit_nm)?;
+    positive(TORQUE_LIMIT_FIELD, torque_limit_nm)?;
     TorqueLimits::symmetric(Vector1::new(torque_limit_nm))
 }
 
 fn check_bandwidth<T: RealField + Copy>(b: &Bandwidth<T>) -> Result<(), ParamError> {
-    positive("natural_freq_rad_s", b.natural_freq_rad_s)?;
-    positive("damping_ratio", b.damping_ratio)?;
+    positive(NATURAL_FREQ_FIELD, b.natural_freq_rad_s)?;
+    positive(DAMPING_RATIO_FIELD, b.damping_ratio)?;
     Ok(())
 }
 
@@ -234,10 +263,10 @@ impl<T: RealField + Copy> FeliuNestedLoops<T> {
     /// be finite and > 0, the set point finite; `inner_bandwidth_rad_s` must be
     /// `≥ 3 max(ω₀, ω_o)` and `≤ 0.2 / sample_period_s`.
     pub fn new(design: NestedLoopDesign<T>) -> Result<Self, ParamError> {
-        let h = positive("sample_period_s", design.sample_period_s)?;
-        let jm = positive("motor_inertia_kgm2", design.motor_inertia_kgm2)?;
+        let h = positive(SAMPLE_PERIOD_FIELD, design.sample_period_s)?;
+        let jm = positive(MOTOR_INERTIA_FIELD, design.motor_inertia_kg_m2)?;
         let wi = positive("inner_bandwidth_rad_s", design.inner_bandwidth_rad_s)?;
-        let w0 = positive("first_mode_rad_s", design.first_mode_rad_s)?;
+        let w0 = positive(FIRST_MODE_FIELD, design.first_mode_rad_s)?;
         check_bandwidth(&design.outer)?;
         positive("tip_rate_filter_s", design.tip_rate_filter_s)?;
         let wr = positive("setpoint_filter_rad_s", design.setpoint_filter_rad_s)?;
@@ -249,7 +278,7 @@ impl<T: RealField + Copy> FeliuNestedLoops<T> {
                 wr,
             ));
         }
-        crate::validate::finite("tip_setpoint_rad", design.tip_setpoint_rad)?;
+        crate::validate::finite(TIP_SETPOINT_FIELD, design.tip_setpoint_rad)?;
         let limits = check_limit(design.torque_limit_nm)?;
         let wo = design.outer.natural_freq_rad_s;
         if wi < c::<T>(3.0) * w0.max(wo) {
@@ -296,7 +325,7 @@ impl<T: RealField + Copy> FeliuNestedLoops<T> {
 
     /// The same law with another tip set point (gains unchanged).
     pub fn with_setpoint(mut self, tip_setpoint_rad: T) -> Result<Self, ParamError> {
-        crate::validate::finite("tip_setpoint_rad", tip_setpoint_rad)?;
+        crate::validate::finite(TIP_SETPOINT_FIELD, tip_setpoint_rad)?;
         self.design.tip_setpoint_rad = tip_setpoint_rad;
         Ok(self)
     }
@@ -391,7 +420,7 @@ impl<T: RealField + Copy> ControlLaw<T, 1> for FeliuNestedLoops<T> {
 pub struct JointPdDesign<T> {
     /// Inertia `J_t` of the whole arm about the joint (rotor, link and payload, undeformed),
     /// kg m².
-    pub rigid_inertia_kgm2: T,
+    pub rigid_inertia_kg_m2: T,
     /// Closed-loop pole pair `(ω, ζ)` of the rigid design model.
     pub bandwidth: Bandwidth<T>,
     /// Actuator limit |τ| ≤ τ_max, N m.
@@ -427,9 +456,9 @@ impl<T: RealField + Copy> JointPd<T> {
     /// A [`ParamError`] naming the field: inertia, frequency, ratio and limit must be finite
     /// and > 0, the set point finite.
     pub fn new(design: JointPdDesign<T>) -> Result<Self, ParamError> {
-        let jt = positive("rigid_inertia_kgm2", design.rigid_inertia_kgm2)?;
+        let jt = positive("rigid_inertia_kg_m2", design.rigid_inertia_kg_m2)?;
         check_bandwidth(&design.bandwidth)?;
-        crate::validate::finite("setpoint_rad", design.setpoint_rad)?;
+        crate::validate::finite(SETPOINT_FIELD, design.setpoint_rad)?;
         let limits = check_limit(design.torque_limit_nm)?;
         let w = design.bandwidth.natural_freq_rad_s;
         Ok(Self {
@@ -441,17 +470,17 @@ impl<T: RealField + Copy> JointPd<T> {
     }
 
     /// The PD of equal closed-loop bandwidth to `nested`: its outer pole pair, torque limit
-    /// and set point, on the rigid inertia `rigid_inertia_kgm2`.
+    /// and set point, on the rigid inertia `rigid_inertia_kg_m2`.
     ///
     /// # Errors
     /// As [`JointPd::new`].
     pub fn with_bandwidth_of(
         nested: &FeliuNestedLoops<T>,
-        rigid_inertia_kgm2: T,
+        rigid_inertia_kg_m2: T,
     ) -> Result<Self, ParamError> {
         let d = nested.design();
         Self::new(JointPdDesign {
-            rigid_inertia_kgm2,
+            rigid_inertia_kg_m2,
             bandwidth: d.outer,
             torque_limit_nm: d.torque_limit_nm,
             setpoint_rad: d.tip_setpoint_rad,
@@ -491,5 +520,24 @@ impl<T: RealField + Copy> ControlLaw<T, 1> for JointPd<T> {
                 derivative_nm: d,
             },
         )
+    }
+}
+
+impl<T: RealField + Copy> crate::NamedTerms<T> for NestedLoopTerms<T> {
+    fn for_each_term(&self, f: &mut dyn FnMut(&'static str, &[T])) {
+        f("motor_command_rad", &[self.motor_command_rad]);
+        f("motor_error_rad", &[self.motor_error_rad]);
+        f("tip_rate_rad_s", &[self.tip_rate_rad_s]);
+        f("proportional_nm", &[self.proportional_nm]);
+        f("integral_nm", &[self.integral_nm]);
+        f("derivative_nm", &[self.derivative_nm]);
+        f("integrating", &[crate::law::flag(self.integrating)]);
+    }
+}
+
+impl<T: RealField + Copy> crate::NamedTerms<T> for JointPdTerms<T> {
+    fn for_each_term(&self, f: &mut dyn FnMut(&'static str, &[T])) {
+        f("proportional_nm", &[self.proportional_nm]);
+        f("derivative_nm", &[self.derivative_nm]);
     }
 }

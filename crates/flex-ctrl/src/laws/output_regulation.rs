@@ -55,11 +55,11 @@ pub struct ArmSensors<T> {
     /// Joint angle `θ` (rad), e.g. from the motor encoder.
     pub joint_angle_rad: T,
     /// Joint rate `θ̇` (rad/s).
-    pub joint_rate_rad_per_s: T,
+    pub joint_rate_rad_s: T,
     /// Deflection `δ` (rad) of the second segment relative to the first, e.g. a strain gauge.
     pub deflection_rad: T,
     /// Deflection rate `δ̇` (rad/s).
-    pub deflection_rate_rad_per_s: T,
+    pub deflection_rate_rad_s: T,
 }
 
 impl<T: RealField + Copy> ArmSensors<T> {
@@ -67,9 +67,9 @@ impl<T: RealField + Copy> ArmSensors<T> {
     pub fn from_state(state: &State<T, 2>) -> Self {
         Self {
             joint_angle_rad: state.q.x,
-            joint_rate_rad_per_s: state.qd.x,
+            joint_rate_rad_s: state.qd.x,
             deflection_rad: state.q.y,
-            deflection_rate_rad_per_s: state.qd.y,
+            deflection_rate_rad_s: state.qd.y,
         }
     }
 
@@ -78,8 +78,8 @@ impl<T: RealField + Copy> ArmSensors<T> {
         SVector::<T, 4>::new(
             self.joint_angle_rad,
             self.deflection_rad,
-            self.joint_rate_rad_per_s,
-            self.deflection_rate_rad_per_s,
+            self.joint_rate_rad_s,
+            self.deflection_rate_rad_s,
         )
     }
 
@@ -89,12 +89,16 @@ impl<T: RealField + Copy> ArmSensors<T> {
         let half = cst::<T>(0.5);
         SVector::<T, 4>::new(
             self.joint_angle_rad + half * self.deflection_rad,
-            self.joint_rate_rad_per_s + half * self.deflection_rate_rad_per_s,
+            self.joint_rate_rad_s + half * self.deflection_rate_rad_s,
             self.deflection_rad,
-            self.deflection_rate_rad_per_s,
+            self.deflection_rate_rad_s,
         )
     }
 }
+
+/// The model field a regulator rejects when the arm is not horizontal (the identifier its
+/// [`ParamError::field`] carries, for callers that place the error).
+pub const GRAVITY_FIELD: &str = "gravity_m_s2";
 
 /// The constants of seed 002 eq. 19 a law needs, copied from a [`TwoSegmentArm`].
 ///
@@ -114,15 +118,15 @@ impl<T: RealField + Copy> RegulatorModel<T> {
     /// Copies `a, b, c, k, d₁, d₂` from `arm`.
     ///
     /// # Errors
-    /// `gravity_mps2` must be 0 (seed 002's arm moves in the horizontal plane).
+    /// `gravity_m_s2` must be 0 (seed 002's arm moves in the horizontal plane).
     pub fn from_arm(arm: &TwoSegmentArm<T>) -> Result<Self, ParamError> {
         let p = arm.params();
-        if p.gravity_mps2 != T::zero() {
+        if p.gravity_m_s2 != T::zero() {
             return Err(crate::validate::error(
-                "gravity_mps2",
+                GRAVITY_FIELD,
                 None,
                 "must be 0: the seed 002 regulators model the horizontal arm",
-                p.gravity_mps2,
+                p.gravity_m_s2,
             ));
         }
         let (a, b, c) = arm.inertia_coefficients();
@@ -163,9 +167,9 @@ impl<T: RealField + Copy> RegulatorModel<T> {
     /// [`alpha`](Self::alpha) from `(sin δ, cos δ)` of the measured deflection.
     fn alpha_from(&self, s: &ArmSensors<T>, (sd, cd): (T, T)) -> T {
         let (th_d, de, de_d) = (
-            s.joint_rate_rad_per_s,
+            s.joint_rate_rad_s,
             s.deflection_rad,
-            s.deflection_rate_rad_per_s,
+            s.deflection_rate_rad_s,
         );
         let two = cst::<T>(2.0);
         -self.c * (de_d * de_d + two * th_d * de_d) * sd
@@ -184,10 +188,10 @@ impl<T: RealField + Copy> RegulatorModel<T> {
     fn feedforward_from(&self, r: &ReferenceState<T>, (sd, cd): (T, T)) -> T {
         let two = cst::<T>(2.0);
         let half = cst::<T>(0.5);
-        (self.a + two * self.c * cd) * r.output_accel_rad_per_s2
-            + (self.b - half * self.a) * r.deflection_accel_rad_per_s2
-            - two * self.c * r.output_rate_rad_per_s * r.deflection_rate_rad_per_s * sd
-            + self.d1 * (r.output_rate_rad_per_s - half * r.deflection_rate_rad_per_s)
+        (self.a + two * self.c * cd) * r.output_accel_rad_s2
+            + (self.b - half * self.a) * r.deflection_accel_rad_s2
+            - two * self.c * r.output_rate_rad_s * r.deflection_rate_rad_s * sd
+            + self.d1 * (r.output_rate_rad_s - half * r.deflection_rate_rad_s)
     }
 
     /// Residual of the regulator equation eq. 25 (row 2 of eq. 19 along `y_d`, N·m) for the
@@ -195,12 +199,12 @@ impl<T: RealField + Copy> RegulatorModel<T> {
     pub fn regulator_residual(&self, r: &ReferenceState<T>) -> T {
         let (sd, cd) = fixed_cost::sin_cos(r.deflection_rad);
         let half = cst::<T>(0.5);
-        let th_d = r.output_rate_rad_per_s - half * r.deflection_rate_rad_per_s;
-        (self.b + self.c * cd) * r.output_accel_rad_per_s2
-            + half * (self.b - self.c * cd) * r.deflection_accel_rad_per_s2
+        let th_d = r.output_rate_rad_s - half * r.deflection_rate_rad_s;
+        (self.b + self.c * cd) * r.output_accel_rad_s2
+            + half * (self.b - self.c * cd) * r.deflection_accel_rad_s2
             + self.c * th_d * th_d * sd
             + self.k * r.deflection_rad
-            + self.d2 * r.deflection_rate_rad_per_s
+            + self.d2 * r.deflection_rate_rad_s
     }
 
     /// Linearization of eq. 19 at `x = 0`: `ẋ = A x + B u` with `x = (θ, δ, θ̇, δ̇)`.
@@ -318,7 +322,7 @@ impl<T: RealField + Copy> Poles<T> {
 
     /// The poles seed 002 §4 assigns to the linearized system for the indirect design:
     /// `−20 ± 30i`, `−30 ± 25i`.
-    pub fn seed002() -> Self {
+    pub fn de_luca_lanari_ulivi() -> Self {
         let c = cst::<T>;
         // Valid constants; the coefficients are those `conjugate_pairs` computes.
         let (p1, q1) = (c(40.0), c(1300.0));
@@ -385,15 +389,15 @@ pub struct ReferenceState<T> {
     /// `y_d` (rad).
     pub output_rad: T,
     /// `ẏ_d` (rad/s).
-    pub output_rate_rad_per_s: T,
+    pub output_rate_rad_s: T,
     /// `ÿ_d` (rad/s²).
-    pub output_accel_rad_per_s2: T,
+    pub output_accel_rad_s2: T,
     /// `δ_d` (rad).
     pub deflection_rad: T,
     /// `δ̇_d` (rad/s).
-    pub deflection_rate_rad_per_s: T,
+    pub deflection_rate_rad_s: T,
     /// `δ̈_d` (rad/s²).
-    pub deflection_accel_rad_per_s2: T,
+    pub deflection_accel_rad_s2: T,
 }
 
 impl<T: RealField + Copy> ReferenceState<T> {
@@ -403,8 +407,8 @@ impl<T: RealField + Copy> ReferenceState<T> {
         SVector::<T, 4>::new(
             self.output_rad - half * self.deflection_rad,
             self.deflection_rad,
-            self.output_rate_rad_per_s - half * self.deflection_rate_rad_per_s,
-            self.deflection_rate_rad_per_s,
+            self.output_rate_rad_s - half * self.deflection_rate_rad_s,
+            self.deflection_rate_rad_s,
         )
     }
 
@@ -412,9 +416,9 @@ impl<T: RealField + Copy> ReferenceState<T> {
     pub fn output_coordinates(&self) -> SVector<T, 4> {
         SVector::<T, 4>::new(
             self.output_rad,
-            self.output_rate_rad_per_s,
+            self.output_rate_rad_s,
             self.deflection_rad,
-            self.deflection_rate_rad_per_s,
+            self.deflection_rate_rad_s,
         )
     }
 }
@@ -728,11 +732,11 @@ impl<T: RealField + Copy> ReferenceDeformation<T> {
         }
         ReferenceState {
             output_rad: y(0),
-            output_rate_rad_per_s: y(1),
-            output_accel_rad_per_s2: y(2),
+            output_rate_rad_s: y(1),
+            output_accel_rad_s2: y(2),
             deflection_rad: d[0],
-            deflection_rate_rad_per_s: d[1],
-            deflection_accel_rad_per_s2: d[2],
+            deflection_rate_rad_s: d[1],
+            deflection_accel_rad_s2: d[2],
         }
     }
 }
@@ -841,7 +845,7 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> DirectRegulator<T, R> {
     /// Places `poles` on the linearized arm (Ackermann, once).
     ///
     /// # Errors
-    /// `gravity_mps2` ≠ 0, or `poles` that cannot be placed.
+    /// `gravity_m_s2` ≠ 0, or `poles` that cannot be placed.
     pub fn new(
         arm: &TwoSegmentArm<T>,
         reference: R,
@@ -888,7 +892,7 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> ControlLaw<T, 1> for DirectRegula
 /// Measures `θ, θ̇, δ, δ̇` ([`ArmSensors`]); `α`, `β` are evaluated at the measured state, so
 /// the law is undefined at `|δ| = 48.19°` (`b = c cos δ`). `F̃` places the poles of the
 /// linearization of eq. 35 ([`RegulatorModel::linearized_inverted`]); seed 002 §4 uses
-/// [`Poles::seed002`].
+/// [`Poles::de_luca_lanari_ulivi`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IndirectRegulator<T: RealField + Copy, R> {
     common: Common<T, R>,
@@ -899,7 +903,7 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> IndirectRegulator<T, R> {
     /// Places `poles` on the linearized inverted arm (eq. 35, Ackermann, once).
     ///
     /// # Errors
-    /// `gravity_mps2` ≠ 0, or `poles` that cannot be placed.
+    /// `gravity_m_s2` ≠ 0, or `poles` that cannot be placed.
     pub fn new(
         arm: &TwoSegmentArm<T>,
         reference: R,
@@ -937,7 +941,7 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> ControlLaw<T, 1> for IndirectRegu
         // One sin_cos of δ for α and β.
         let trig = fixed_cost::sin_cos(s.deflection_rad);
         let beta = m.beta_from_cos(trig.1);
-        let ff = m.alpha_from(s, trig) + beta * r.output_accel_rad_per_s2;
+        let ff = m.alpha_from(s, trig) + beta * r.output_accel_rad_s2;
         let fb = beta * (self.gain * (s.output_coordinates() - r.output_coordinates()))[0];
         self.common.output(r, s, ff, fb)
     }
@@ -962,7 +966,7 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> MixedRegulator<T, R> {
     /// `F̃` such that the linearization of the mixed loop has `poles` (Ackermann, once).
     ///
     /// # Errors
-    /// `gravity_mps2` ≠ 0, or `poles` that cannot be placed.
+    /// `gravity_m_s2` ≠ 0, or `poles` that cannot be placed.
     pub fn new(
         arm: &TwoSegmentArm<T>,
         reference: R,
@@ -984,7 +988,7 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> MixedRegulator<T, R> {
     /// Uses the given `F̃` (on `x̃ − x̃_d`, eq. 39 ordering) as is.
     ///
     /// # Errors
-    /// `gravity_mps2` ≠ 0; `gain` (`index` = entry) must be finite.
+    /// `gravity_m_s2` ≠ 0; `gain` (`index` = entry) must be finite.
     pub fn with_gain(
         arm: &TwoSegmentArm<T>,
         reference: R,
@@ -1057,7 +1061,7 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> LinearRegulator<T, R> {
     /// Solves eq. 7 and places `poles` on the linearized arm.
     ///
     /// # Errors
-    /// `gravity_mps2` ≠ 0, `poles` that cannot be placed, or a singular eq. 7 (a transmission
+    /// `gravity_m_s2` ≠ 0, `poles` that cannot be placed, or a singular eq. 7 (a transmission
     /// zero at `s = 0`, impossible for `k > 0`).
     pub fn new(
         arm: &TwoSegmentArm<T>,
@@ -1135,11 +1139,11 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> ControlLaw<T, 1> for LinearRegula
         // Report the linear reference in the same shape as the nonlinear laws'.
         let r = ReferenceState {
             output_rad: w[0],
-            output_rate_rad_per_s: w[1],
-            output_accel_rad_per_s2: w[2],
+            output_rate_rad_s: w[1],
+            output_accel_rad_s2: w[2],
             deflection_rad: xd[1],
-            deflection_rate_rad_per_s: xd[3],
-            deflection_accel_rad_per_s2: (self.pi.row(3)
+            deflection_rate_rad_s: xd[3],
+            deflection_accel_rad_s2: (self.pi.row(3)
                 * SVector::<T, 6>::from_fn(|i, _| if i < 5 { w[i + 1] } else { T::zero() }))[0],
         };
         self.common.output(r, s, ff, fb)
@@ -1166,7 +1170,7 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> InversionLaw<T, R> {
     /// Output-error gains `F̃₁` (1/s²) and `F̃₂` (1/s) of eq. 37.
     ///
     /// # Errors
-    /// `gravity_mps2` ≠ 0; `position_gain` and `rate_gain` must be finite and < 0.
+    /// `gravity_m_s2` ≠ 0; `position_gain` and `rate_gain` must be finite and < 0.
     pub fn new(
         arm: &TwoSegmentArm<T>,
         reference: R,
@@ -1211,9 +1215,24 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> ControlLaw<T, 1> for InversionLaw
         let trig = fixed_cost::sin_cos(s.deflection_rad);
         let beta = m.beta_from_cos(trig.1);
         let x = s.output_coordinates();
-        let ff = m.alpha_from(s, trig) + beta * r.output_accel_rad_per_s2;
+        let ff = m.alpha_from(s, trig) + beta * r.output_accel_rad_s2;
         let fb =
-            beta * (self.f1 * (x[0] - r.output_rad) + self.f2 * (x[1] - r.output_rate_rad_per_s));
+            beta * (self.f1 * (x[0] - r.output_rad) + self.f2 * (x[1] - r.output_rate_rad_s));
         self.common.output(r, s, ff, fb)
+    }
+}
+
+impl<T: RealField + Copy> crate::NamedTerms<T> for RegulatorTerms<T> {
+    fn for_each_term(&self, f: &mut dyn FnMut(&'static str, &[T])) {
+        let r = &self.reference;
+        f("reference_output_rad", &[r.output_rad]);
+        f("reference_output_rate_rad_s", &[r.output_rate_rad_s]);
+        f("reference_output_accel_rad_s2", &[r.output_accel_rad_s2]);
+        f("reference_deflection_rad", &[r.deflection_rad]);
+        f("reference_deflection_rate_rad_s", &[r.deflection_rate_rad_s]);
+        f("reference_deflection_accel_rad_s2", &[r.deflection_accel_rad_s2]);
+        f("output_error_rad", &[self.output_error_rad]);
+        f("feedforward_nm", &[self.feedforward_nm]);
+        f("feedback_nm", &[self.feedback_nm]);
     }
 }

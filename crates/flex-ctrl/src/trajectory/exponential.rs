@@ -10,7 +10,7 @@ use nalgebra::{RealField, SVector};
 ///
 /// Seed 004 eq. 88 drives both joints of the two-link elastic-joint arm with
 /// `θᵢ = 1.57 + 7.8539 e^{−t} − 9.428 e^{−t/1.2}`, "from the zero state" to `π/2`
-/// ([`ExponentialReference::seed004_eq88`]). Those are rounded values of the exact rest-to-rest
+/// ([`ExponentialReference::taghirad_khosravi_two_link`]). Those are rounded values of the exact rest-to-rest
 /// curve `π/2 · (1 + 5 e^{−t} − 6 e^{−t/1.2})` ([`ExponentialReference::rest_to_rest`]); as
 /// printed, `θ(0) = −4.1 mrad` and `θ̇(0) = +2.8 mrad/s`.
 ///
@@ -89,7 +89,7 @@ impl<T: RealField + Copy, const D: usize> ExponentialReference<T, D> {
 
     /// Seed 004 eq. 88 exactly as printed, on every axis:
     /// `1.57 + 7.8539 e^{−t} − 9.428 e^{−t/1.2}`, starting at `t = 0`.
-    pub fn seed004_eq88() -> Self {
+    pub fn taghirad_khosravi_two_link() -> Self {
         Self {
             start_time_s: T::zero(),
             final_value: SVector::repeat(constant(1.57)),

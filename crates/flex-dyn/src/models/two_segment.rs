@@ -14,7 +14,7 @@
 //! ```
 //!
 //! The paper's arm moves in the horizontal plane. Setting
-//! [`gravity_mps2`](TwoSegmentParams::gravity_mps2) > 0 puts it in a vertical plane instead,
+//! [`gravity_m_s2`](TwoSegmentParams::gravity_m_s2) > 0 puts it in a vertical plane instead,
 //! with `θ` measured from the horizontal and gravity along −y; the gravity potential is then
 //! `U_g = (m g ℓ / 8)(3 sin θ + sin(θ + δ))`, zero with the arm horizontal.
 
@@ -40,7 +40,7 @@ pub struct TwoSegmentParams<T> {
     pub spring_damping_nms_per_rad: T,
     /// Gravity acceleration, m/s², along −y of a vertical plane of motion; 0 (the paper's
     /// horizontal plane) switches gravity off. Must be ≥ 0.
-    pub gravity_mps2: T,
+    pub gravity_m_s2: T,
 }
 
 impl<T: RealField + Copy> TwoSegmentParams<T> {
@@ -54,7 +54,7 @@ impl<T: RealField + Copy> TwoSegmentParams<T> {
             stiffness_nm_per_rad: c(5.0),
             joint_damping_nms_per_rad: c(0.01),
             spring_damping_nms_per_rad: c(0.01),
-            gravity_mps2: T::zero(),
+            gravity_m_s2: T::zero(),
         }
     }
 
@@ -93,7 +93,7 @@ impl<T: RealField + Copy> TwoSegmentArm<T> {
     /// # Errors
     /// A [`ParamError`] naming the first offending field: `mass_kg`, `length_m` and
     /// `stiffness_nm_per_rad` must be finite and > 0; `joint_damping_nms_per_rad`,
-    /// `spring_damping_nms_per_rad` and `gravity_mps2` finite and ≥ 0.
+    /// `spring_damping_nms_per_rad` and `gravity_m_s2` finite and ≥ 0.
     pub fn new(params: TwoSegmentParams<T>) -> Result<Self, ParamError> {
         positive(Field::top("mass_kg"), params.mass_kg)?;
         positive(Field::top("length_m"), params.length_m)?;
@@ -109,7 +109,7 @@ impl<T: RealField + Copy> TwoSegmentArm<T> {
             Field::top("spring_damping_nms_per_rad"),
             params.spring_damping_nms_per_rad,
         )?;
-        non_negative(Field::top("gravity_mps2"), params.gravity_mps2)?;
+        non_negative(Field::top("gravity_m_s2"), params.gravity_m_s2)?;
         Ok(Self::build(params))
     }
 
@@ -132,7 +132,7 @@ impl<T: RealField + Copy> TwoSegmentArm<T> {
             a,
             b,
             c,
-            g_coeff: params.mass_kg * params.gravity_mps2 * params.length_m * k(0.125),
+            g_coeff: params.mass_kg * params.gravity_m_s2 * params.length_m * k(0.125),
             det_const: b * (a - b),
             c_squared: c * c,
         }
@@ -227,7 +227,7 @@ impl<T: RealField + Copy> Plant<T, 2, 1> for TwoSegmentArm<T> {
     }
 
     /// `∂U_g/∂q = (m g ℓ / 8)(3 cos θ + cos(θ + δ), cos(θ + δ))`; zero in the paper's
-    /// horizontal plane (`gravity_mps2 = 0`).
+    /// horizontal plane (`gravity_m_s2 = 0`).
     fn gravity_forces(&self, q: &SVector<T, 2>) -> SVector<T, 2> {
         self.gravity(q)
     }

@@ -36,13 +36,13 @@ pub struct LinkParams<T> {
     /// Distance d of the link's centre of mass from its joint (m).
     pub com_m: T,
     /// Link inertia J_o about its joint axis (kg m²).
-    pub inertia_kgm2: T,
+    pub inertia_kg_m2: T,
     /// Flexural rigidity EI (N m²).
     pub flexural_rigidity_nm2: T,
     /// Mass of the hub at this link's joint (kg); the first hub sits on the fixed base.
     pub hub_mass_kg: T,
     /// Rotor inertia of the hub at this link's joint (kg m²), turning with the link.
-    pub hub_inertia_kgm2: T,
+    pub hub_inertia_kg_m2: T,
 }
 
 /// Modal damping: the diagonal D of seed 001 eq. 1.
@@ -57,6 +57,10 @@ pub enum ModalDamping<T> {
     Ratio(T),
 }
 
+/// The group a rejected [`ModalDamping`] parameter names (`damping[0].ratio`): the identifier
+/// its [`ParamError::group`] carries, for callers that place the error.
+pub const DAMPING_GROUP: &str = "damping";
+
 /// Parameters of an L-link planar flexible arm.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -66,7 +70,7 @@ pub struct FlexibleArmParams<T, const L: usize> {
     /// Payload mass at the tip of the last link (kg).
     pub payload_mass_kg: T,
     /// Payload rotary inertia (kg m²), turning with the tip slope.
-    pub payload_inertia_kgm2: T,
+    pub payload_inertia_kg_m2: T,
     /// Gravity acceleration g₀ (m/s²) in the plane of motion, along −y; 0 for an arm moving in
     /// the horizontal plane.
     pub gravity_m_s2: T,
@@ -85,15 +89,15 @@ impl<T: RealField + Copy> FlexibleArmParams<T, 2> {
             density_kg_m: c(1.0),
             mass_kg: c(0.5),
             com_m: c(0.25),
-            inertia_kgm2: c(0.0083),
+            inertia_kg_m2: c(0.0083),
             flexural_rigidity_nm2: c(10.0),
             hub_mass_kg: c(1.0),
-            hub_inertia_kgm2: c(0.1),
+            hub_inertia_kg_m2: c(0.1),
         };
         Self {
             links: [link; 2],
             payload_mass_kg: c(0.1),
-            payload_inertia_kgm2: c(0.0005),
+            payload_inertia_kg_m2: c(0.0005),
             gravity_m_s2: c(9.81),
             damping: ModalDamping::SqrtStiffness(c(0.1)),
         }
@@ -113,13 +117,13 @@ impl<T: RealField + Copy> FlexibleArmParams<T, 1> {
                 density_kg_m: c(0.1),
                 mass_kg: c(0.1),
                 com_m: c(0.5),
-                inertia_kgm2: c(0.1 / 3.0),
+                inertia_kg_m2: c(0.1 / 3.0),
                 flexural_rigidity_nm2: c(6.5),
                 hub_mass_kg: c(0.0),
-                hub_inertia_kgm2: c(0.1),
+                hub_inertia_kg_m2: c(0.1),
             }],
             payload_mass_kg: c(0.1),
-            payload_inertia_kgm2: c(0.0),
+            payload_inertia_kg_m2: c(0.0),
             gravity_m_s2: c(0.0),
             damping: ModalDamping::Ratio(c(0.01)),
         }
@@ -221,15 +225,15 @@ fn validate_link<T: RealField + Copy>(i: usize, l: &LinkParams<T>) -> Result<(),
     positive(Field::at("links", i, "density_kg_m"), l.density_kg_m)?;
     positive(Field::at("links", i, "mass_kg"), l.mass_kg)?;
     positive(Field::at("links", i, "com_m"), l.com_m)?;
-    positive(Field::at("links", i, "inertia_kgm2"), l.inertia_kgm2)?;
+    positive(Field::at("links", i, "inertia_kg_m2"), l.inertia_kg_m2)?;
     positive(
         Field::at("links", i, "flexural_rigidity_nm2"),
         l.flexural_rigidity_nm2,
     )?;
     non_negative(Field::at("links", i, "hub_mass_kg"), l.hub_mass_kg)?;
     non_negative(
-        Field::at("links", i, "hub_inertia_kgm2"),
-        l.hub_inertia_kgm2,
+        Field::at("links", i, "hub_inertia_kg_m2"),
+        l.hub_inertia_kg_m2,
     )?;
     if l.com_m > l.length_m {
         return Err(ParamError {
@@ -257,17 +261,17 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
         }
         non_negative(Field::top("payload_mass_kg"), params.payload_mass_kg)?;
         non_negative(
-            Field::top("payload_inertia_kgm2"),
-            params.payload_inertia_kgm2,
+            Field::top("payload_inertia_kg_m2"),
+            params.payload_inertia_kg_m2,
         )?;
         non_negative(Field::top("gravity_m_s2"), params.gravity_m_s2)?;
         match params.damping {
             ModalDamping::None => {}
             ModalDamping::SqrtStiffness(f) => {
-                non_negative(Field::at("damping", 0, "sqrt_stiffness"), f)?;
+                non_negative(Field::at(DAMPING_GROUP, 0, "sqrt_stiffness"), f)?;
             }
             ModalDamping::Ratio(z) => {
-                non_negative(Field::at("damping", 0, "ratio"), z)?;
+                non_negative(Field::at(DAMPING_GROUP, 0, "ratio"), z)?;
             }
         }
 
@@ -279,13 +283,13 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
         let mut tip_load = [(T::zero(), T::zero()); L];
         for i in 0..L {
             let mut m_b = params.payload_mass_kg;
-            let mut j_b = params.payload_inertia_kgm2;
+            let mut j_b = params.payload_inertia_kg_m2;
             let mut reach = T::zero(); // distance from tip i to the joint of link k
             for link in links.iter().skip(i + 1) {
                 m_b += link.hub_mass_kg + link.mass_kg;
-                j_b += link.hub_inertia_kgm2
+                j_b += link.hub_inertia_kg_m2
                     + link.hub_mass_kg * reach * reach
-                    + link.inertia_kgm2
+                    + link.inertia_kg_m2
                     + cst::<T>(2.0) * link.mass_kg * link.com_m * reach
                     + link.mass_kg * reach * reach;
                 reach += link.length_m;
@@ -325,9 +329,9 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
             payload_row[delta_index(L - 1, j)] = modes[L - 1].dphi_tip[j];
         }
         let mut rotary_inertia =
-            payload_row * payload_row.transpose() * params.payload_inertia_kgm2;
+            payload_row * payload_row.transpose() * params.payload_inertia_kg_m2;
         for i in 0..L {
-            rotary_inertia += angle_rows[i] * angle_rows[i].transpose() * links[i].hub_inertia_kgm2;
+            rotary_inertia += angle_rows[i] * angle_rows[i].transpose() * links[i].hub_inertia_kg_m2;
         }
 
         let mut gram = [LinkGram {
@@ -355,7 +359,7 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
             let g = &mut gram[i];
             g.g00 = link.mass_kg + point;
             g.g01 = link.mass_kg * link.com_m + point * len;
-            g.g11 = link.inertia_kgm2 + point * len * len;
+            g.g11 = link.inertia_kg_m2 + point * len * len;
             for j in 0..M {
                 g.g0[j] = md.v[j] + point * md.phi_tip[j];
                 g.g1[j] = md.w[j] + point * len * md.phi_tip[j];
@@ -396,7 +400,7 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
     }
 
     /// Rejects parameters whose mass matrix is not positive definite at zero deflection, for
-    /// elbow angles every 10°. The rotary inertias (`inertia_kgm2`, `hub_inertia_kgm2`) are
+    /// elbow angles every 10°. The rotary inertias (`inertia_kg_m2`, `hub_inertia_kg_m2`) are
     /// given independently of the density that the modal integrals use, so an inertia too
     /// small for its link's mass distribution gives a kinetic energy that is negative for
     /// some motions — a model no integrator can run (the first step would fail). The link
@@ -425,13 +429,13 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
                 };
                 let link = link.min(L - 1);
                 return Err(ParamError {
-                    field: "inertia_kgm2",
+                    field: "inertia_kg_m2",
                     index: Some(link),
                     group: "links",
                     requirement: "too small for the link's mass distribution, modes and hubs: \
                                   the mass matrix is not positive definite at zero deflection \
-                                  (raise inertia_kgm2 or hub_inertia_kgm2)",
-                    value: crate::validate::as_f64(self.params.links[link].inertia_kgm2),
+                                  (raise inertia_kg_m2 or hub_inertia_kg_m2)",
+                    value: crate::validate::as_f64(self.params.links[link].inertia_kg_m2),
                 });
             }
         }

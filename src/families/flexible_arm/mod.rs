@@ -1,0 +1,328 @@
+//! `flexible_arm`: the planar arm of 1 or 2 Euler–Bernoulli links with two assumed modes each
+//! (seed 001 §V), optionally with joint friction, under the De Luca–Siciliano PD+ laws, the
+//! Cheong–Chung–Youm Cartesian law and the Feliu–Rattan–Brown loops (`laws.rs`).
+
+mod laws;
+
+use super::Visit;
+use crate::scenario::merge::Merge;
+use crate::scenario::*;
+use crate::setup::{err, model_of_another_kind, param, wrong_plant, Setup};
+use crate::ScenarioError;
+use flex_dyn::friction::{Friction, JointFriction, WithFriction};
+use flex_dyn::integrate::imex::{stage_stiffness, STAGE_STIFFNESS_RATING};
+use flex_dyn::models::flexible_link::{
+    FlexibleArmParams, FlexibleLinkArm, LinkParams, ModalDamping, DAMPING_GROUP,
+};
+use flex_dyn::nalgebra::RealField;
+use flex_dyn::Method;
+
+/// The resolved (preset + overrides) data of a `flexible_arm`, in the scenario's f64, before
+/// construction in the loop's scalar.
+#[derive(Debug, Clone)]
+pub(crate) struct ArmData {
+    path: &'static str,
+    links: Vec<LinkParams<f64>>,
+    payload_mass_kg: f64,
+    payload_inertia_kg_m2: f64,
+    gravity_m_s2: f64,
+    damping: ModalDamping<f64>,
+    friction: Vec<FrictionSpec>,
+}
+
+fn from_params<const L: usize>(p: FlexibleArmParams<f64, L>) -> ArmData {
+    ArmData {
+        path: "",
+        links: p.links.to_vec(),
+        payload_mass_kg: p.payload_mass_kg,
+        payload_inertia_kg_m2: p.payload_inertia_kg_m2,
+        gravity_m_s2: p.gravity_m_s2,
+        damping: p.damping,
+        friction: Vec::new(),
+    }
+}
+
+fn de_luca_siciliano() -> ArmData {
+    from_params(FlexibleArmParams::de_luca_siciliano())
+}
+
+fn feliu_light_arm() -> ArmData {
+    from_params(FlexibleArmParams::feliu_light_arm())
+}
+
+/// Presets of `flexible_arm` (their friction comes from the scenario).
+pub(crate) const PRESETS: &[(&str, fn() -> ArmData)] = &[
+    ("de_luca_siciliano", de_luca_siciliano),
+    ("feliu_light_arm", feliu_light_arm),
+];
+
+fn link_from(l: &LinkSpec) -> LinkParams<f64> {
+    LinkParams {
+        length_m: l.length_m,
+        density_kg_m: l.density_kg_m,
+        mass_kg: l.mass_kg,
+        com_m: l.com_m,
+        inertia_kg_m2: l.inertia_kg_m2,
+        flexural_rigidity_nm2: l.flexural_rigidity_nm2,
+        hub_mass_kg: l.hub_mass_kg,
+        hub_inertia_kg_m2: l.hub_inertia_kg_m2,
+    }
+}
+
+/// The arm at `path`: given over preset over default (no modal damping, no friction).
+fn resolve(spec: &FlexibleArmSpec, path: &'static str) -> Result<ArmData, ScenarioError> {
+    let m = Merge::new(path, "flexible_arm", spec.preset.as_deref(), PRESETS)?;
+    let d = ArmData {
+        path,
+        links: m.pick(
+            "links",
+            spec.links.as_ref().map(|l| l.iter().map(link_from).collect()),
+            |p| p.links.clone(),
+            None,
+        )?,
+        payload_mass_kg: m.pick(
+            "payload_mass_kg",
+            spec.payload_mass_kg,
+            |p| p.payload_mass_kg,
+            None,
+        )?,
+        payload_inertia_kg_m2: m.pick(
+            "payload_inertia_kg_m2",
+            spec.payload_inertia_kg_m2,
+            |p| p.payload_inertia_kg_m2,
+            None,
+        )?,
+        gravity_m_s2: m.pick(
+            "gravity_m_s2",
+            spec.gravity_m_s2,
+            |p| p.gravity_m_s2,
+            None,
+        )?,
+        damping: m.pick(
+            "damping",
+            spec.damping.map(|x| match x {
+                DampingSpec::None => ModalDamping::None,
+                DampingSpec::SqrtStiffness(f) => ModalDamping::SqrtStiffness(f),
+                DampingSpec::Ratio(z) => ModalDamping::Ratio(z),
+            }),
+            |p| p.damping,
+            Some(ModalDamping::None),
+        )?,
+        friction: m.pick(
+            "joint_friction",
+            spec.joint_friction.clone(),
+            |p| p.friction.clone(),
+            Some(Vec::new()),
+        )?,
+    };
+    if !(1..=2).contains(&d.links.len()) {
+        return Err(err(
+            format!("{path}.links"),
+            format!("must hold 1 or 2 links, got {}", d.links.len()),
+        ));
+    }
+    if spec.joint_friction.is_some() && d.friction.len() != d.links.len() {
+        return Err(err(
+            format!("{path}.joint_friction"),
+            format!(
+                "expected one entry per joint ({}), got {}",
+                d.links.len(),
+                d.friction.len()
+            ),
+        ));
+    }
+    Ok(d)
+}
+
+type Arm<T, const L: usize, const N: usize> = FlexibleLinkArm<T, L, 2, N>;
+type ArmPlant<T, const L: usize, const N: usize> = WithFriction<T, Arm<T, L, N>, N>;
+
+fn c<T: RealField + Copy>(x: f64) -> T {
+    crate::setup::c(x)
+}
+
+/// The arm of `d` in the scalar `T`. The model's rejected fields keep their own names
+/// (`plant.links[1].length_m`); a damping parameter is placed under the `damping` table
+/// (`plant.damping.ratio`), as the scenario writes it.
+fn arm<T: RealField + Copy, const L: usize, const N: usize>(
+    d: &ArmData,
+) -> Result<Arm<T, L, N>, ScenarioError> {
+    let link = |l: &LinkParams<f64>| LinkParams {
+        length_m: c(l.length_m),
+        density_kg_m: c(l.density_kg_m),
+        mass_kg: c(l.mass_kg),
+        com_m: c(l.com_m),
+        inertia_kg_m2: c(l.inertia_kg_m2),
+        flexural_rigidity_nm2: c(l.flexural_rigidity_nm2),
+        hub_mass_kg: c(l.hub_mass_kg),
+        hub_inertia_kg_m2: c(l.hub_inertia_kg_m2),
+    };
+    let params = FlexibleArmParams::<T, L> {
+        links: core::array::from_fn(|i| link(d.links.get(i).unwrap_or(&d.links[0]))),
+        payload_mass_kg: c(d.payload_mass_kg),
+        payload_inertia_kg_m2: c(d.payload_inertia_kg_m2),
+        gravity_m_s2: c(d.gravity_m_s2),
+        damping: match d.damping {
+            ModalDamping::None => ModalDamping::None,
+            ModalDamping::SqrtStiffness(f) => ModalDamping::SqrtStiffness(c(f)),
+            ModalDamping::Ratio(z) => ModalDamping::Ratio(c(z)),
+        },
+    };
+    Arm::<T, L, N>::new(params).map_err(|e| match e.group {
+        DAMPING_GROUP => crate::setup::at(format!("{}.damping.{}", d.path, e.field), e),
+        _ => param(d.path, e),
+    })
+}
+
+/// The arm of `d` with its joint friction: the simulated plant.
+fn plant<T: RealField + Copy, const L: usize, const N: usize>(
+    d: &ArmData,
+    setup: &Setup,
+) -> Result<ArmPlant<T, L, N>, ScenarioError> {
+    let arm = arm::<T, L, N>(d)?;
+    let mut joints = [JointFriction::none(); N];
+    for (i, f) in d.friction.iter().enumerate().take(L) {
+        joints[i] = JointFriction {
+            viscous_nms_per_rad: c(f.viscous_nms_per_rad),
+            coulomb_nm: c(f.coulomb_nm),
+            velocity_scale_rad_s: c(f.velocity_scale_rad_s),
+        };
+    }
+    let friction = Friction::new(joints).map_err(|e| {
+        crate::setup::at(
+            format!(
+                "{}.joint_friction[{}].{}",
+                d.path,
+                e.index.unwrap_or(0),
+                e.field
+            ),
+            e,
+        )
+    })?;
+    let plant = WithFriction::new(arm, friction);
+    if setup.method == Method::ImexFriction {
+        check_implicit_friction(&plant, d, setup)?;
+    }
+    Ok(plant)
+}
+
+/// What `integrator = "imex_friction"` needs: friction on one joint at most (it treats that
+/// one implicitly) and a stage stiffness inside the rating of its fixed Newton count.
+fn check_implicit_friction<T: RealField + Copy, const L: usize, const N: usize>(
+    plant: &ArmPlant<T, L, N>,
+    d: &ArmData,
+    setup: &Setup,
+) -> Result<(), ScenarioError> {
+    let active = plant.friction().active_coordinates().count();
+    if active > 1 {
+        return Err(err(
+            "integrator",
+            format!(
+                "\"imex_friction\" treats the friction of one joint implicitly, \
+                 but {}.joint_friction has friction on {active} joints; use \"rk4\" with sub-steps",
+                d.path
+            ),
+        ));
+    }
+    let h: T = c(setup.period_s / setup.substeps as f64);
+    // The largest κ over the undeformed configurations (the one-link arm's (M⁻¹)ᵢᵢ = 1/σ(δ)
+    // is largest there, σ growing with δᵀΦδ), over the elbow angle for two links: the sweep
+    // the model's own positive-mass check uses.
+    let mut kappa: Option<f64> = None;
+    for q in Arm::<T, L, N>::undeformed_configurations() {
+        let here = stage_stiffness(plant, &q, h)
+            .map_err(|e| err("integrator", format!("{e}")))?
+            .map(|k| k.to_subset().unwrap_or(f64::INFINITY));
+        kappa = match (kappa, here) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            (a, b) => a.or(b),
+        };
+    }
+    if let Some(kappa) = kappa {
+        if kappa > STAGE_STIFFNESS_RATING {
+            return Err(err(
+                "integrator",
+                format!(
+                    "\"imex_friction\" is rated for a stage stiffness γ h (M⁻¹)ᵢᵢ (b + F_c/v_s) \
+                     ≤ {STAGE_STIFFNESS_RATING}, got {kappa:.3} for {}.joint_friction; \
+                     raise substeps or velocity_scale_rad_s",
+                    d.path
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn coordinate_names<const L: usize>() -> Vec<String> {
+    let mut v: Vec<String> = (1..=L).map(|i| format!("theta{i}")).collect();
+    for i in 1..=L {
+        for j in 1..=2 {
+            v.push(format!("delta{i}{j}"));
+        }
+    }
+    v
+}
+
+/// The flexible-arm loops: the plant and the controller's model resolved, then the law the
+/// controller kind names, for the link count it needs.
+pub(super) fn build<T: RealField + Copy, V: Visit<T>>(
+    s: &Scenario,
+    setup: &Setup,
+    spec: &FlexibleArmSpec,
+    v: V,
+) -> Result<V::Output, ScenarioError> {
+    let plant = resolve(spec, "plant")?;
+    let model = match &s.controller.model {
+        None => None,
+        Some(PlantSpec::FlexibleArm(m)) => {
+            let m = resolve(m, "controller.model")?;
+            if m.links.len() != plant.links.len() {
+                return Err(err(
+                    "controller.model.links",
+                    format!(
+                        "must have the plant's {} links, got {}",
+                        plant.links.len(),
+                        m.links.len()
+                    ),
+                ));
+            }
+            Some(m)
+        }
+        Some(other) => return Err(model_of_another_kind(s, other)),
+    };
+    let model = model.as_ref().unwrap_or(&plant);
+    match (&s.controller.law, plant.links.len()) {
+        (ControllerSpec::DelucaSiciliano(c), 1) => {
+            laws::deluca_siciliano::<T, V, 1, 3>(s, setup, c, &plant, model, v)
+        }
+        (ControllerSpec::DelucaSiciliano(c), 2) => {
+            laws::deluca_siciliano::<T, V, 2, 6>(s, setup, c, &plant, model, v)
+        }
+        (ControllerSpec::CheongChungYoum(c), 2) => {
+            laws::cheong_chung_youm(s, setup, c, &plant, model, v)
+        }
+        (ControllerSpec::FeliuNestedLoops(c), 1) => {
+            laws::feliu(s, setup, c, &plant, model, true, v)
+        }
+        (ControllerSpec::FeliuJointPd(c), 1) => laws::feliu(s, setup, c, &plant, model, false, v),
+        (
+            ControllerSpec::DelucaSiciliano(_)
+            | ControllerSpec::CheongChungYoum(_)
+            | ControllerSpec::FeliuNestedLoops(_)
+            | ControllerSpec::FeliuJointPd(_),
+            n,
+        ) => {
+            let want = match &s.controller.law {
+                ControllerSpec::CheongChungYoum(_) => "2",
+                ControllerSpec::DelucaSiciliano(_) => "1 or 2",
+                _ => "1",
+            };
+            Err(err(
+                "plant.links",
+                format!("`{}` needs {want} links, got {n}", s.controller.law.kind()),
+            ))
+        }
+        _ => Err(wrong_plant(s)),
+    }
+}
