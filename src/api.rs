@@ -16,7 +16,11 @@ pub fn simulate(scenario: &Scenario) -> Result<SimResult, FlexarmError> {
 
 fn run(scenario: &Scenario) -> Result<SimResult, FlexarmError> {
     let setup = Setup::new(scenario)?;
-    Ok(build::<f64, _>(scenario, &setup, Record { setup: &setup })??)
+    Ok(build::<f64, _>(
+        scenario,
+        &setup,
+        Record { setup: &setup },
+    )??)
 }
 
 /// `f()`, with a panic turned into a [`SimulationError`].

@@ -83,7 +83,10 @@ pub(crate) fn build<T: RealField + Copy, const D: usize>(
         ReferenceSpec::Quintic(s) | ReferenceSpec::Cubic(s) => {
             let a = vector::<T, D>("reference.start_position", &s.start_position)?;
             let b = vector::<T, D>("reference.end_position", &s.end_position)?;
-            let (t0, t1) = (crate::setup::c(s.start_time_s), crate::setup::c(s.end_time_s));
+            let (t0, t1) = (
+                crate::setup::c(s.start_time_s),
+                crate::setup::c(s.end_time_s),
+            );
             let poly = if matches!(spec, ReferenceSpec::Quintic(_)) {
                 Polynomial::quintic_rest_to_rest(t0, t1, a, b)
             } else {
@@ -111,7 +114,10 @@ pub(crate) fn build<T: RealField + Copy, const D: usize>(
                 None => line_start,
             };
             let b = vector::<T, D>("reference.end_point_m", &s.end_point_m)?;
-            let (t0, t1) = (crate::setup::c(s.start_time_s), crate::setup::c(s.end_time_s));
+            let (t0, t1) = (
+                crate::setup::c(s.start_time_s),
+                crate::setup::c(s.end_time_s),
+            );
             Reference::Line(StraightLine::new(t0, t1, a, b).map_err(p)?)
         }
         ReferenceSpec::Exponential(s) => Reference::Exponential(

@@ -6,7 +6,9 @@ use super::{Experiment, Visit};
 use crate::reference;
 use crate::scenario::merge::Merge;
 use crate::scenario::*;
-use crate::setup::{c, err, limits, model_of_another_kind, param, start, vector, wrong_plant, Setup};
+use crate::setup::{
+    c, err, limits, model_of_another_kind, param, start, vector, wrong_plant, Setup,
+};
 use crate::ScenarioError;
 use flex_ctrl::laws::elastic_joint_composite::{
     CompositeParts, ControllerModel, ElasticJointComposite, FastGains, JointSensors, RigidLaw,
@@ -19,6 +21,162 @@ use flex_dyn::models::elastic_joint::{
 };
 use flex_dyn::nalgebra::{RealField, SVector};
 use flex_dyn::{ParamError, State};
+use serde::{Deserialize, Serialize};
+
+// ------------------------------------------------------------------ scenario spec
+
+/// `single_link_elastic_joint`: a preset and/or explicit fields (explicit fields override the
+/// preset). Coordinates `(link, motor)`, rad, from the downward vertical.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SingleLinkElasticJointSpec {
+    /// `nominal` (Table 1) or `worst_case` (Table 1's variation zones at their top).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
+    /// Link mass M (kg).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass_kg: Option<f64>,
+    /// Joint-to-centre-of-mass distance L (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub com_distance_m: Option<f64>,
+    /// Link inertia I about the joint axis (kg m²).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inertia_kg_m2: Option<f64>,
+    /// Gravity g (m/s²); 0 for a vertical joint axis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity_m_s2: Option<f64>,
+    /// Joint stiffness k (N m/rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness_nm_per_rad: Option<f64>,
+    /// Reflected motor inertia J (kg m²).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motor_inertia_kg_m2: Option<f64>,
+    /// Motor viscous damping (N m s/rad), default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motor_damping_nms_per_rad: Option<f64>,
+    /// Link-side viscous friction (N m s/rad), default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub link_damping_nms_per_rad: Option<f64>,
+}
+
+/// `two_link_elastic_joint`: a preset and/or explicit fields (explicit fields override the
+/// preset). Coordinates `(link1, link2, motor1, motor2)`, absolute link angles (rad).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TwoLinkElasticJointSpec {
+    /// `paper` (seed 004 §6.2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
+    /// The two links from the base outwards.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub links: Option<Vec<PlanarLinkSpec>>,
+    /// The two joints from the base outwards.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joints: Option<Vec<ElasticJointSpec>>,
+    /// Gravity g (m/s²); 0 for a horizontal plane.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity_m_s2: Option<f64>,
+}
+
+/// One rigid planar link (fields of `flex_dyn::models::elastic_joint::PlanarLinkParams`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanarLinkSpec {
+    /// Mass m (kg).
+    pub mass_kg: f64,
+    /// Joint-to-joint length l (m).
+    pub length_m: f64,
+    /// Joint-to-centre-of-mass distance l_c (m).
+    pub com_distance_m: f64,
+    /// Inertia about the centre of mass (kg m²).
+    pub inertia_kg_m2: f64,
+}
+
+/// One elastic joint (fields of `flex_dyn::models::elastic_joint::JointParams`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ElasticJointSpec {
+    /// Stiffness k (N m/rad).
+    pub stiffness_nm_per_rad: f64,
+    /// Reflected motor inertia N² J_m (kg m²).
+    pub motor_inertia_kg_m2: f64,
+    /// Motor viscous damping (N m s/rad).
+    #[serde(default)]
+    pub motor_damping_nms_per_rad: f64,
+    /// Link-side viscous friction (N m s/rad).
+    #[serde(default)]
+    pub link_damping_nms_per_rad: f64,
+}
+
+/// The slow law u₀ of the rigid-model law alone.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SlowLawSpec {
+    /// Computed torque on the rigid model (Spong's u₀, eq. 63–64): gains `kp` (1/s²), `kv` (1/s).
+    ComputedTorque,
+    /// Model-free PID (eq. 43): gains `kp` (N m/rad), `kv` (N m s/rad), `ki` (N m/(rad s)).
+    Pid,
+}
+
+/// What the fast rate gain K_vf multiplies: dη/dt, or dη/dτ with τ = t/√ε, ε = 1/k (eq. 79).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FastGainReadingSpec {
+    /// u_f = K_pf η + K_vf dη/dt (`FastGains::real_time`).
+    RealTime,
+    /// u_f = K_pf η + K_vf dη/dτ, i.e. K_vf/√k̂ on dη/dt (`FastGains::stretched_time`, with the
+    /// controller model's stiffness k̂).
+    StretchedTime,
+}
+
+/// `elastic_joint_rigid`: u = u₀ only, one gain per joint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ElasticJointRigidSpec {
+    /// Which u₀.
+    pub slow_law: SlowLawSpec,
+    /// Position gains (1/s² for `computed_torque`, N m/rad for `pid`).
+    pub kp: Vec<f64>,
+    /// Rate gains (1/s for `computed_torque`, N m s/rad for `pid`).
+    pub kv: Vec<f64>,
+    /// Integral gains (N m/(rad s)); `pid` only, where it is required.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ki: Option<Vec<f64>>,
+}
+
+/// `spong_composite`: computed-torque u₀ (eq. 63–64), ε u₁ (eq. 41), fast PD (eq. 67).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpongCompositeSpec {
+    /// Position gains a₁ (1/s²), one per joint.
+    pub kp: Vec<f64>,
+    /// Rate gains a₂ (1/s).
+    pub kv: Vec<f64>,
+    /// Fast gains K_pf (torque per torque), one per joint.
+    pub fast_kp: Vec<f64>,
+    /// Fast rate gains K_vf (s on dη/dt; on dη/dτ for `stretched_time`).
+    pub fast_kv: Vec<f64>,
+    /// What `fast_kv` multiplies (required: the paper does not say, the results depend on it).
+    pub fast_gain_reading: FastGainReadingSpec,
+}
+
+/// `robust_composite`: PID u₀ (eq. 43), ε u₁ (eq. 41), fast PD (eq. 26, 86).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobustCompositeSpec {
+    /// K_P (N m/rad), one per joint.
+    pub kp: Vec<f64>,
+    /// K_V (N m s/rad).
+    pub kv: Vec<f64>,
+    /// K_I (N m/(rad s)).
+    pub ki: Vec<f64>,
+    /// Fast gains K_pf.
+    pub fast_kp: Vec<f64>,
+    /// Fast rate gains K_vf.
+    pub fast_kv: Vec<f64>,
+    /// What `fast_kv` multiplies.
+    pub fast_gain_reading: FastGainReadingSpec,
+}
 
 /// Presets of `single_link_elastic_joint` (seed 004 Table 1: nominal values, and every
 /// variation zone at its top).
@@ -199,7 +357,14 @@ pub(super) fn build_two_link<T: RealField + Copy, V: Visit<T>>(
         Some(PlantSpec::TwoLinkElasticJoint(m)) => two_link::<T>(m, "controller.model")?,
         Some(other) => return Err(model_of_another_kind(s, other)),
     };
-    laws(s, setup, plant, &model, &["link1", "link2", "motor1", "motor2"], v)
+    laws(
+        s,
+        setup,
+        plant,
+        &model,
+        &["link1", "link2", "motor1", "motor2"],
+        v,
+    )
 }
 
 fn sense<T: RealField + Copy, P, const L: usize, const N: usize>(
@@ -246,8 +411,10 @@ where
 {
     let model = ControllerModel::from_robot(model);
     let x0 = start::<T, N>(s)?;
-    let reference: reference::Reference<T, L> =
-        reference::build(reference::required(s)?, link_angles::<T, (), L, N>(&(), &x0))?;
+    let reference: reference::Reference<T, L> = reference::build(
+        reference::required(s)?,
+        link_angles::<T, (), L, N>(&(), &x0),
+    )?;
     let gains = |name: &str, g: &[f64]| vector::<T, L>(&format!("controller.{name}"), g);
     let fast = |kp: &[f64], kv: &[f64], reading: FastGainReadingSpec| {
         let kp = gains("fast_kp", kp)?;
@@ -267,26 +434,25 @@ where
     let (rigid, parts) = match &s.controller.law {
         ControllerSpec::ElasticJointRigid(r) => {
             let (kp, kv) = (gains("kp", &r.kp)?, gains("kv", &r.kv)?);
-            let rigid = match (r.slow_law, &r.ki) {
-                (SlowLawSpec::ComputedTorque, None) => RigidLaw::ComputedTorque { kp, kv },
-                (SlowLawSpec::Pid, Some(ki)) => RigidLaw::Pid {
-                    kp,
-                    kv,
-                    ki: gains("ki", ki)?,
-                },
-                (SlowLawSpec::ComputedTorque, Some(_)) => {
-                    return Err(err(
+            let rigid =
+                match (r.slow_law, &r.ki) {
+                    (SlowLawSpec::ComputedTorque, None) => RigidLaw::ComputedTorque { kp, kv },
+                    (SlowLawSpec::Pid, Some(ki)) => RigidLaw::Pid {
+                        kp,
+                        kv,
+                        ki: gains("ki", ki)?,
+                    },
+                    (SlowLawSpec::ComputedTorque, Some(_)) => return Err(err(
                         "controller.ki",
                         "not a gain of `slow_law = \"computed_torque\"` (only `pid` integrates)",
-                    ))
-                }
-                (SlowLawSpec::Pid, None) => {
-                    return Err(err(
-                        "controller.ki",
-                        "missing field (required with `slow_law = \"pid\"`)",
-                    ))
-                }
-            };
+                    )),
+                    (SlowLawSpec::Pid, None) => {
+                        return Err(err(
+                            "controller.ki",
+                            "missing field (required with `slow_law = \"pid\"`)",
+                        ))
+                    }
+                };
             (rigid, CompositeParts::rigid_only())
         }
         ControllerSpec::SpongComposite(r) => (

@@ -9,13 +9,76 @@ use crate::scenario::*;
 use crate::setup::{at, c, err, limits, model_of_another_kind, param, start, wrong_plant, Setup};
 use crate::ScenarioError;
 use flex_ctrl::laws::output_regulation::{
-    ArmSensors, DirectRegulator, IndirectRegulator, InversionLaw, LinearRegulator,
-    MixedRegulator, Poles, ReferenceDeformation, RegulatorModel, GRAVITY_FIELD,
+    ArmSensors, DirectRegulator, IndirectRegulator, InversionLaw, LinearRegulator, MixedRegulator,
+    Poles, ReferenceDeformation, RegulatorModel, GRAVITY_FIELD,
 };
 use flex_ctrl::ClosedLoop;
 use flex_dyn::models::two_segment::{TwoSegmentArm, TwoSegmentParams};
 use flex_dyn::nalgebra::{RealField, SVector};
 use flex_dyn::{ParamError, State};
+use serde::{Deserialize, Serialize};
+
+// ------------------------------------------------------------------ scenario spec
+
+/// `two_segment`: a preset and/or explicit fields.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TwoSegmentSpec {
+    /// `de_luca_lanari_ulivi` (seed 002 eq. 41).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
+    /// Total mass (kg).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass_kg: Option<f64>,
+    /// Total length (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length_m: Option<f64>,
+    /// Spring stiffness k (N m/rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness_nm_per_rad: Option<f64>,
+    /// Joint damping d₁ (N m s/rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_damping_nms_per_rad: Option<f64>,
+    /// Spring damping d₂ (N m s/rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spring_damping_nms_per_rad: Option<f64>,
+    /// Gravity (m/s²); 0 is the paper's horizontal plane.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity_m_s2: Option<f64>,
+}
+
+/// Reference deformation order of the seed 002 regulators.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DeformationOrder {
+    /// Third-order expansion (eq. 30–31), the laws' default.
+    #[default]
+    ThirdOrder,
+    /// First order (eq. 28).
+    FirstOrder,
+}
+
+/// Regulators of seed 002: closed-loop poles as two conjugate pairs `[re, im]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegulatorSpec {
+    /// `[[σ₁, ω₁], [σ₂, ω₂]]` (rad/s) for σ ± iω; default −20 ± 30i, −30 ± 25i (§4).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub poles: Option<Vec<[f64; 2]>>,
+    /// Reference deformation δ_d.
+    #[serde(default)]
+    pub deformation: DeformationOrder,
+}
+
+/// `inversion`: output-error gains of eq. 37, both < 0.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InversionSpec {
+    /// F̃₁ (1/s²).
+    pub position_gain: f64,
+    /// F̃₂ (1/s).
+    pub rate_gain: f64,
+}
 
 /// Preset names of `two_segment`.
 pub const PRESETS: &[(&str, fn() -> TwoSegmentParams<f64>)] =
@@ -105,18 +168,19 @@ pub(super) fn build<T: RealField + Copy, V: Visit<T>>(
         Some(other) => return Err(model_of_another_kind(s, other)),
     };
     let x0 = start::<T, 2>(s)?;
-    let reference: Ref<T> =
-        reference::build(reference::required(s)?, SVector::<T, 1>::new(plant.output(&x0.q)))?;
+    let reference: Ref<T> = reference::build(
+        reference::required(s)?,
+        SVector::<T, 1>::new(plant.output(&x0.q)),
+    )?;
     let lim = limits::<T, 1>(s)?;
     let ctrl = law_error(model_path);
     let poles = |spec: &RegulatorSpec| -> Result<Poles<T>, ScenarioError> {
         match &spec.poles {
             None => Ok(Poles::de_luca_lanari_ulivi()),
-            Some(p) if p.len() == 2 => Poles::conjugate_pairs([
-                (c(p[0][0]), c(p[0][1])),
-                (c(p[1][0]), c(p[1][1])),
-            ])
-            .map_err(|e| param("controller", e)),
+            Some(p) if p.len() == 2 => {
+                Poles::conjugate_pairs([(c(p[0][0]), c(p[0][1])), (c(p[1][0]), c(p[1][1]))])
+                    .map_err(|e| param("controller", e))
+            }
             Some(p) => Err(err(
                 "controller.poles",
                 format!("expected 2 conjugate pairs [re, im], got {}", p.len()),
@@ -174,14 +238,8 @@ pub(super) fn build<T: RealField + Copy, V: Visit<T>>(
         ControllerSpec::IndirectRegulator(r) => regulator!(IndirectRegulator::new, r),
         ControllerSpec::MixedRegulator(r) => regulator!(MixedRegulator::new, r),
         ControllerSpec::Inversion(r) => {
-            let law = InversionLaw::new(
-                &model,
-                reference,
-                c(r.position_gain),
-                c(r.rate_gain),
-                lim,
-            )
-            .map_err(&ctrl)?;
+            let law = InversionLaw::new(&model, reference, c(r.position_gain), c(r.rate_gain), lim)
+                .map_err(&ctrl)?;
             run!(law)
         }
         _ => Err(wrong_plant(s)),

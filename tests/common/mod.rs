@@ -17,24 +17,20 @@ pub fn assert_close(what: &str, a: f64, b: f64, rel: f64, floor: f64) {
     );
 }
 
-/// SplitMix64: a tiny deterministic generator so every property test is reproducible.
-pub struct Sampler(u64);
+/// A seeded sampler over the project's generator ([`flex_dyn::random::SplitMix64`]) so every
+/// property test is reproducible.
+pub struct Sampler(flex_dyn::random::SplitMix64);
 
 impl Sampler {
     pub fn new(seed: u64) -> Self {
-        Self(seed)
+        Self(flex_dyn::random::SplitMix64::new(seed))
     }
     pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
     /// Uniform in [lo, hi).
     pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        let unit = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        lo + (hi - lo) * unit
+        self.0.uniform(lo, hi)
     }
     /// A vector with entry i uniform in [-scale[i], scale[i]).
     pub fn vector<const N: usize>(&mut self, scale: &[f64; N]) -> SVector<f64, N> {

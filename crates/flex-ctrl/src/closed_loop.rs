@@ -65,8 +65,14 @@ pub enum StepError {
 /// default). A caller that measures on its own (a recorder with time-dependent sensors, a
 /// hardware-in-the-loop driver) builds the loop with `S = ()` and calls
 /// [`control`](Self::control) and [`advance`](Self::advance) itself.
-pub struct ClosedLoop<T, P, L, const N: usize, const U: usize, S = Sense<T, P, <L as ControlLaw<T, U>>::Sensors, N>>
-where
+pub struct ClosedLoop<
+    T,
+    P,
+    L,
+    const N: usize,
+    const U: usize,
+    S = Sense<T, P, <L as ControlLaw<T, U>>::Sensors, N>,
+> where
     T: RealField + Copy,
     P: Plant<T, N, U>,
     L: ControlLaw<T, U>,

@@ -503,14 +503,8 @@ mod tests {
 
     /// Deterministic uniform numbers in [0, 1) (SplitMix64).
     fn uniform(seed: u64) -> impl Iterator<Item = f64> {
-        let mut state = seed;
-        core::iter::repeat_with(move || {
-            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            let mut z = state;
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            (z ^ (z >> 31)) as f64 / 18_446_744_073_709_551_616.0
-        })
+        let mut rng = crate::random::SplitMix64::new(seed);
+        core::iter::repeat_with(move || rng.next_u64() as f64 / 18_446_744_073_709_551_616.0)
     }
 
     /// ≈ 10⁶ arguments with |x| ≤ `bound`: uniform on nested ranges, log-spaced magnitudes

@@ -16,6 +16,146 @@ use flex_dyn::models::flexible_link::{
 };
 use flex_dyn::nalgebra::RealField;
 use flex_dyn::Method;
+use serde::{Deserialize, Serialize};
+
+// ------------------------------------------------------------------ scenario spec
+
+/// `flexible_arm`: a preset and/or explicit fields (explicit fields override the preset).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlexibleArmSpec {
+    /// `de_luca_siciliano` (seed 001 §V, 2 links) or `feliu_light_arm` (1 link).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
+    /// The links from the base outwards (1 or 2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub links: Option<Vec<LinkSpec>>,
+    /// Payload mass at the tip (kg).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload_mass_kg: Option<f64>,
+    /// Payload rotary inertia (kg m²).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload_inertia_kg_m2: Option<f64>,
+    /// Gravity along −y of the plane of motion (m/s²); 0 for a horizontal plane.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity_m_s2: Option<f64>,
+    /// Modal damping.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<DampingSpec>,
+    /// Viscous + Coulomb friction per joint (one entry per link); default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_friction: Option<Vec<FrictionSpec>>,
+}
+
+/// One flexible link and its hub (fields of `flex_dyn::models::flexible_link::LinkParams`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkSpec {
+    /// Length ℓ (m).
+    pub length_m: f64,
+    /// Linear density ρ (kg/m).
+    pub density_kg_m: f64,
+    /// Mass m (kg).
+    pub mass_kg: f64,
+    /// Centre of mass distance from the joint (m).
+    pub com_m: f64,
+    /// Inertia about the joint (kg m²).
+    pub inertia_kg_m2: f64,
+    /// Flexural rigidity EI (N m²).
+    pub flexural_rigidity_nm2: f64,
+    /// Hub mass at this link's joint (kg).
+    pub hub_mass_kg: f64,
+    /// Hub rotor inertia (kg m²).
+    pub hub_inertia_kg_m2: f64,
+}
+
+/// Modal damping: `"none"`, `{ sqrt_stiffness = 0.1 }` (d = f √k) or `{ ratio = 0.01 }` (ζ).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DampingSpec {
+    /// D = 0.
+    None,
+    /// d_ij = factor · √k_ij.
+    SqrtStiffness(f64),
+    /// d_ij = 2 ζ ω_ij m_i.
+    Ratio(f64),
+}
+
+/// Joint friction `b q̇ + F_c tanh(q̇ / v_s)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionSpec {
+    /// Viscous coefficient b (N m s/rad), ≥ 0.
+    #[serde(default)]
+    pub viscous_nms_per_rad: f64,
+    /// Coulomb level F_c (N m), ≥ 0.
+    #[serde(default)]
+    pub coulomb_nm: f64,
+    /// tanh velocity scale v_s (rad/s), > 0.
+    pub velocity_scale_rad_s: f64,
+}
+
+/// Which gravity term completes the De Luca–Siciliano PD.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GravityCompensationSpec {
+    /// Constant g_θ(θ_des, δ_des), eq. 8–9.
+    #[default]
+    Constant,
+    /// g_θ at the measured configuration, eq. 30.
+    Configuration,
+}
+
+/// `deluca_siciliano`: diagonal gains; the set point θ_des is the `set_point` reference.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DeLucaSicilianoSpec {
+    /// K_P diagonal (N m/rad), one per joint.
+    pub kp: Vec<f64>,
+    /// K_D diagonal (N m s/rad).
+    pub kd: Vec<f64>,
+    /// Gravity term.
+    #[serde(default)]
+    pub gravity_compensation: GravityCompensationSpec,
+}
+
+/// `cheong_chung_youm`: diagonal Cartesian gains and the saturation factor ε.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheongChungYoumSpec {
+    /// K_p diagonal (N/m).
+    pub kp_n_m: Vec<f64>,
+    /// K_v diagonal (N s/m).
+    pub kv_n_s_m: Vec<f64>,
+    /// ε in [0, 1).
+    pub epsilon: f64,
+}
+
+/// Closed-loop pole pair (ω, ζ).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BandwidthSpec {
+    /// ω (rad/s).
+    pub natural_freq_rad_s: f64,
+    /// ζ.
+    pub damping_ratio: f64,
+}
+
+/// Feliu nested loops (and the equal-bandwidth joint PD): the design inputs that are not
+/// taken from elsewhere (sample period = 1 / control_rate_hz, motor inertia and first mode
+/// from the controller's model, torque limit from `actuator`, set point from `reference`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeliuSpec {
+    /// Inner motor-loop bandwidth (rad/s).
+    pub inner_bandwidth_rad_s: f64,
+    /// Outer tip-loop pole pair (also the joint PD's).
+    pub outer: BandwidthSpec,
+    /// Time constant of the tip-rate filter (s).
+    pub tip_rate_filter_s: f64,
+    /// Set-point filter frequency (rad/s).
+    pub setpoint_filter_rad_s: f64,
+}
 
 /// The resolved (preset + overrides) data of a `flexible_arm`, in the scenario's f64, before
 /// construction in the loop's scalar.
@@ -76,7 +216,9 @@ fn resolve(spec: &FlexibleArmSpec, path: &'static str) -> Result<ArmData, Scenar
         path,
         links: m.pick(
             "links",
-            spec.links.as_ref().map(|l| l.iter().map(link_from).collect()),
+            spec.links
+                .as_ref()
+                .map(|l| l.iter().map(link_from).collect()),
             |p| p.links.clone(),
             None,
         )?,
@@ -92,12 +234,7 @@ fn resolve(spec: &FlexibleArmSpec, path: &'static str) -> Result<ArmData, Scenar
             |p| p.payload_inertia_kg_m2,
             None,
         )?,
-        gravity_m_s2: m.pick(
-            "gravity_m_s2",
-            spec.gravity_m_s2,
-            |p| p.gravity_m_s2,
-            None,
-        )?,
+        gravity_m_s2: m.pick("gravity_m_s2", spec.gravity_m_s2, |p| p.gravity_m_s2, None)?,
         damping: m.pick(
             "damping",
             spec.damping.map(|x| match x {

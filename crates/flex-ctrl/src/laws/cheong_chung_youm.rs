@@ -371,7 +371,6 @@ impl<T: RealField + Copy, const M: usize, const N: usize, R: CartesianPath<T>> C
     }
 }
 
-
 impl<T: RealField + Copy> crate::NamedTerms<T> for CheongChungYoumTerms<T> {
     fn for_each_term(&self, f: &mut dyn FnMut(&'static str, &[T])) {
         f("feedforward", self.feedforward.as_slice());
@@ -380,7 +379,10 @@ impl<T: RealField + Copy> crate::NamedTerms<T> for CheongChungYoumTerms<T> {
         f("derivative", self.derivative.as_slice());
         f("rigid_tip_error_m", self.rigid_tip_error_m.as_slice());
         f("tip_difference_m", self.tip_difference_m.as_slice());
-        f("saturated_difference_m", self.saturated_difference_m.as_slice());
+        f(
+            "saturated_difference_m",
+            self.saturated_difference_m.as_slice(),
+        );
         f(
             "feedforward_available",
             &[crate::law::flag(self.feedforward_available)],

@@ -1216,8 +1216,7 @@ impl<T: RealField + Copy, R: Trajectory<T, 1>> ControlLaw<T, 1> for InversionLaw
         let beta = m.beta_from_cos(trig.1);
         let x = s.output_coordinates();
         let ff = m.alpha_from(s, trig) + beta * r.output_accel_rad_s2;
-        let fb =
-            beta * (self.f1 * (x[0] - r.output_rad) + self.f2 * (x[1] - r.output_rate_rad_s));
+        let fb = beta * (self.f1 * (x[0] - r.output_rad) + self.f2 * (x[1] - r.output_rate_rad_s));
         self.common.output(r, s, ff, fb)
     }
 }
@@ -1229,8 +1228,14 @@ impl<T: RealField + Copy> crate::NamedTerms<T> for RegulatorTerms<T> {
         f("reference_output_rate_rad_s", &[r.output_rate_rad_s]);
         f("reference_output_accel_rad_s2", &[r.output_accel_rad_s2]);
         f("reference_deflection_rad", &[r.deflection_rad]);
-        f("reference_deflection_rate_rad_s", &[r.deflection_rate_rad_s]);
-        f("reference_deflection_accel_rad_s2", &[r.deflection_accel_rad_s2]);
+        f(
+            "reference_deflection_rate_rad_s",
+            &[r.deflection_rate_rad_s],
+        );
+        f(
+            "reference_deflection_accel_rad_s2",
+            &[r.deflection_accel_rad_s2],
+        );
         f("output_error_rad", &[self.output_error_rad]);
         f("feedforward_nm", &[self.feedforward_nm]);
         f("feedback_nm", &[self.feedback_nm]);

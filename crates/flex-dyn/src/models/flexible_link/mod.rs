@@ -331,7 +331,8 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
         let mut rotary_inertia =
             payload_row * payload_row.transpose() * params.payload_inertia_kg_m2;
         for i in 0..L {
-            rotary_inertia += angle_rows[i] * angle_rows[i].transpose() * links[i].hub_inertia_kg_m2;
+            rotary_inertia +=
+                angle_rows[i] * angle_rows[i].transpose() * links[i].hub_inertia_kg_m2;
         }
 
         let mut gram = [LinkGram {
