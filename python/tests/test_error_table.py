@@ -62,7 +62,7 @@ FELIU_LINK = {"length_m": 1.0, "density_kg_m": 0.1, "mass_kg": 0.1, "com_m": 0.5
               "hub_mass_kg": 0.0, "hub_inertia_kg_m2": 0.1}
 JOINT = {"stiffness_nm_per_rad": 100.0, "motor_inertia_kg_m2": 1.0}
 
-# rule (the table's first column, up to its first " (" or end) -> path -> (base, mutation)
+# rule (the table's first column without its remarks in parentheses) -> path -> (base, mutation)
 CASES: Dict[str, Dict[str, Tuple[str, Mutation]]] = {
     "unknown kind, preset or option": {
         "plant.kind": (DS, set_(("plant", "kind"), "banana_arm")),
@@ -90,7 +90,7 @@ CASES: Dict[str, Dict[str, Tuple[str, Mutation]]] = {
         "controller.fast_gain_reading": (SPONG, delete(("controller", "fast_gain_reading"))),
         "controller.ki": (RIGID_PID, delete(("controller", "ki"))),
     },
-    "unknown (extra) field": {
+    "unknown field": {
         "controller.ki": (RIGID_CT, set_(("controller", "ki"), [1.0])),
         "plant.joints[0].gear_ratio": (TWO_LINK, set_(("plant", "joints"),
                                                       [{**JOINT, "gear_ratio": 2.0}, JOINT])),
@@ -123,7 +123,7 @@ CASES: Dict[str, Dict[str, Tuple[str, Mutation]]] = {
                                                        -0.7)),
         "plant.damping.ratio": (DS, set_(("plant", "damping"), {"ratio": -0.1})),
     },
-    "non-finite value": {
+    "non-finite value: TOML `nan`/`inf`, a JSON/Python `null`/NaN/None, NaN in a Rust-built scenario": {
         "controller.kp[0]": (DS, set_(("controller", "kp"), [math.nan, 18.0])),
     },
     "rate outside 1 Hz – 100 kHz": {
@@ -167,8 +167,8 @@ PATH = re.compile(r"^[a-z_0-9]+(\.[a-z_0-9]+|\[\d+\])*$")
 
 
 def rule_key(cell: str) -> str:
-    """The rule's name: the first column up to its first parenthesis."""
-    return cell.split(" (")[0].strip()
+    """The rule's name: the first column without its parenthesized remarks."""
+    return re.sub(r"\s*\([^)]*\)", "", cell).strip()
 
 
 def table() -> List[Tuple[str, List[str]]]:
@@ -180,7 +180,10 @@ def table() -> List[Tuple[str, List[str]]]:
         if not line.startswith("|"):
             break
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        paths = [p for p in re.findall(r"`([^`]+)`", cells[1]) if PATH.match(p)]
+        # The example paths, without the remarks in parentheses (`(no preset)`, the kind a
+        # length rule applies to).
+        examples = re.sub(r"\s*\([^)]*\)", "", cells[1])
+        paths = [p for p in re.findall(r"`([^`]+)`", examples) if PATH.match(p)]
         rows.append((rule_key(cells[0]), paths))
     return rows
 
