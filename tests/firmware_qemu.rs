@@ -1,33 +1,36 @@
-//! The firmware of `examples/firmware` (De Luca–Siciliano eq. 8 on the two-link flexible arm,
-//! f32, 1 kHz, one RK4 step per period, 3 s) built for `thumbv7em-none-eabihf`, run on an emulated
-//! Cortex-M4F (QEMU `mps2-an386`), ends in the same state as the host's f32 runs of the same
-//! loop:
+//! The firmware of `examples/firmware` — the shipped scenario `deluca_siciliano_eq8` (De
+//! Luca–Siciliano eq. 8 on the two-link flexible arm, 1 kHz, one RK4 step per period, 6 s),
+//! whose numbers its build.rs reads from the scenario file, in f32 — built for
+//! `thumbv7em-none-eabihf` and run on an emulated Cortex-M4F (QEMU `mps2-an386`), names that
+//! scenario, steps its number of control periods and ends in the same state as the host's runs
+//! of the same loop (`flex_ctrl::ClosedLoop`):
 //!
 //! - bit for bit as the same firmware source built for the host (`cargo run --target <host>` in
 //!   `examples/firmware`): the same no_std cores, the same `libm` maths, IEEE f32 on both sides;
-//! - within 1e-6 (absolute, every coordinate and rate) of `flexarm::closed_loop::run` on the
-//!   std build, whose `sin`/`cos`/`sinh`/`cosh` come from the host C library instead of the
-//!   `libm` crate. Both are within an ulp of the true value but round differently now and then;
-//!   those 1-ulp seeds in the gravity, kinematics and modal terms are carried through 3000
-//!   steps by the dynamics. Measured: at most 1.2e-7 (a modal rate), 6 ulp on the joint
-//!   angles. One control period more or less moves the final state by ~1e-5, so 1e-6 still
-//!   catches any change of the loop itself.
+//! - within 1e-6 (absolute, every coordinate and rate) of the std build's f32 loop of the
+//!   shipped scenario (`flexarm::experiment::by_name_f32`, the loop `simulate` records, built
+//!   by the `flexible_arm` family). Not bit for bit: the std build's `sin`/`cos`/`sinh`/`cosh`
+//!   come from the host C library instead of the `libm` crate. Both are within an ulp of the
+//!   true value but round differently now and then; those 1-ulp seeds in the gravity,
+//!   kinematics and modal terms are carried through 6000 steps by the dynamics. (The
+//!   firmware's own loop, built on the std cores, is bit-identical to `by_name_f32`: the maths
+//!   library is the whole difference.) Measured: at most 6.6e-8 (a joint rate); θ₁ 0 ulp,
+//!   θ₂ ≈ 1.8e-5 by 91 ulp (1.7e-10); the rates near rest, ~1e-7 … 1e-4, by up to 10⁶ ulp;
+//! - within 1e-5 of `flexarm::simulate` (f64) at its last sample, t = duration: the f32
+//!   round-off of the whole run. Measured: at most 6.0e-7 (a joint rate).
 //!
 //! Needs `qemu-system-arm` (Debian package `qemu-system-arm`; `scripts/test.sh` installs it):
 //! without it the test fails, it never skips.
 
-use flex_ctrl::laws::deluca_siciliano::{DeLucaSiciliano, GravityCompensation, JointSensors};
-use flex_ctrl::TorqueLimits;
-use flex_dyn::models::flexible_link::{FlexibleArmParams, TwoLinkFlexibleArm};
-use flex_dyn::nalgebra::{SVector, Vector2};
-use flex_dyn::{Method, State};
-use flexarm::closed_loop::{run, LoopTiming};
+use flexarm::experiment::by_name_f32;
+use flexarm::setup::Setup;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// Emulating ~1.3·10⁹ instructions takes about 8 s here; a hung guest is killed after this.
+/// Emulating the run (~5·10⁷ instructions) takes about a second here; a hung guest is killed
+/// after this.
 const QEMU_TIMEOUT: Duration = Duration::from_secs(300);
 
 fn firmware_dir() -> PathBuf {
@@ -164,41 +167,44 @@ fn run_in_qemu(elf: &Path) -> String {
     stdout
 }
 
-/// The host side: the same experiment through the project's closed-loop runner, in f32.
-fn host_final_state() -> State<f32, 6> {
-    let arm = TwoLinkFlexibleArm::<f32>::new(FlexibleArmParams::de_luca_siciliano())
-        .expect("paper parameters");
-    let law = DeLucaSiciliano::new(
-        arm.clone(),
-        Vector2::new(18.0, 18.0),
-        Vector2::new(10.0, 2.0),
-        Vector2::new((-45.0f32).to_radians(), 0.0),
-        GravityCompensation::Constant,
-        TorqueLimits::unlimited(),
-    )
-    .expect("paper gains");
-    let start = State::at_rest(SVector::<f32, 6>::from_column_slice(&[
-        (-90.0f32).to_radians(),
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-    ]));
-    let trace = run(
-        &arm,
-        &law,
-        |_t, s: &State<f32, 6>| JointSensors::<f32, 2, 2>::from_coordinates(&s.q, &s.qd),
-        start,
-        LoopTiming {
-            control_period_s: 1e-3,
-            substeps: 1,
-            method: Method::Rk4,
-            steps: 3000,
-        },
+/// The shipped scenario the firmware's build.rs reads its numbers from.
+const SCENARIO: &str = "deluca_siciliano_eq8";
+
+/// The shipped scenario, parsed, and its control periods (what the firmware steps).
+fn shipped() -> (flexarm::Scenario, usize) {
+    let s = flexarm::shipped::scenario(SCENARIO).expect("the shipped scenario parses");
+    let periods = Setup::new(&s)
+        .expect("the shipped scenario's timing")
+        .periods;
+    (s, periods)
+}
+
+/// The std side in f32: the shipped scenario's closed loop as `flexarm` builds it
+/// (`experiment::by_name_f32`), stepped `periods` control periods.
+fn std_f32_final_state(periods: usize) -> [f32; 12] {
+    let mut closed_loop = by_name_f32(SCENARIO).expect("the shipped scenario builds in f32");
+    for k in 0..periods {
+        assert!(closed_loop.step(), "std f32 run diverged in period {k}");
+    }
+    // f32 → f64 → f32 is exact.
+    let v = closed_loop.state_f64();
+    core::array::from_fn(|k| v[k] as f32)
+}
+
+/// The std side in f64: `simulate` of the shipped scenario, its last sample (t = duration,
+/// the state after `periods` periods).
+fn simulate_final_state(scenario: &flexarm::Scenario, periods: usize) -> [f64; 12] {
+    let r = flexarm::simulate(scenario).expect("simulate the shipped scenario");
+    assert!(!r.diverged, "simulate diverged at {:?}", r.diverged_at);
+    assert_eq!(r.q.rows(), periods + 1, "samples t = 0 … duration");
+    assert!(
+        (r.t[periods] - scenario.duration_s).abs() < 1e-9,
+        "last sample at t = {}, duration {}",
+        r.t[periods],
+        scenario.duration_s
     );
-    assert!(trace.diverged_at.is_none(), "host run diverged");
-    trace.final_state
+    let (q, qd) = (r.q.row(periods), r.qd.row(periods));
+    core::array::from_fn(|k| if k < 6 { q[k] } else { qd[k - 6] })
 }
 
 /// Distance in units in the last place between two finite f32 (0 when bit-identical).
@@ -219,35 +225,61 @@ const NAMES: [&str; 12] = [
     "q0", "q1", "q2", "q3", "q4", "q5", "qd0", "qd1", "qd2", "qd3", "qd4", "qd5",
 ];
 
-/// Agreement with the std host run (see the module docs for why not exact).
-const STD_HOST_TOLERANCE: f32 = 1e-6;
+/// Agreement with the std f32 run (see the module docs for why not exact).
+const STD_F32_TOLERANCE: f32 = 1e-6;
+/// Agreement with `simulate`'s f64 run (f32 round-off carried through the run).
+const SIMULATE_F64_TOLERANCE: f64 = 1e-5;
 
 #[test]
 fn firmware_on_emulated_cortex_m4_matches_the_host_f32_run() {
+    let (scenario, periods) = shipped();
     let elf = build_firmware();
     let stdout = run_in_qemu(&elf);
     println!("{stdout}");
     let device = printed_state(&stdout);
+    let f = fields(&stdout);
+    assert_eq!(
+        f.get("scenario"),
+        Some(&SCENARIO),
+        "the firmware names the shipped scenario it was built from"
+    );
+    let number = |k: &str| -> u64 {
+        f.get(k)
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("no {k} in output"))
+    };
+    assert_eq!(
+        number("loop_steps"),
+        periods as u64,
+        "the firmware steps the shipped scenario's control periods"
+    );
 
     // Same source, same libm, same IEEE f32: bit-identical.
     let same_source = printed_state(&run_firmware_on_host());
-    // The project's std closed-loop runner.
-    let std_run = host_final_state();
-    let std_state: Vec<f32> = std_run.q.iter().chain(std_run.qd.iter()).copied().collect();
+    // The shipped scenario through the std build's own loop, f32 and f64.
+    let std_f32 = std_f32_final_state(periods);
+    let std_f64 = simulate_final_state(&scenario, periods);
 
-    let mut worst_abs: f32 = 0.0;
+    let mut worst_f32: f32 = 0.0;
+    let mut worst_f64: f64 = 0.0;
     for k in 0..12 {
+        let d64 = (f64::from(device[k]) - std_f64[k]).abs();
         println!(
-            "{}: device {:e}, host same source {} ulp, host std {:e} ({} ulp, {:.1e} abs)",
+            "{}: device {:e}, host same source {} ulp, std f32 {:e} ({} ulp, {:.1e} abs), \
+             simulate f64 {:e} ({:.1e} abs)",
             NAMES[k],
             device[k],
             ulps(device[k], same_source[k]),
-            std_state[k],
-            ulps(device[k], std_state[k]),
-            (device[k] - std_state[k]).abs()
+            std_f32[k],
+            ulps(device[k], std_f32[k]),
+            (device[k] - std_f32[k]).abs(),
+            std_f64[k],
+            d64,
         );
-        worst_abs = worst_abs.max((device[k] - std_state[k]).abs());
+        worst_f32 = worst_f32.max((device[k] - std_f32[k]).abs());
+        worst_f64 = worst_f64.max(d64);
     }
+    println!("worst: std f32 {worst_f32:.2e}, simulate f64 {worst_f64:.2e}");
     for k in 0..12 {
         assert_eq!(
             device[k].to_bits(),
@@ -259,16 +291,14 @@ fn firmware_on_emulated_cortex_m4_matches_the_host_f32_run() {
         );
     }
     assert!(
-        worst_abs <= STD_HOST_TOLERANCE,
-        "device and std host run differ by {worst_abs:e} (allowed {STD_HOST_TOLERANCE:e})"
+        worst_f32 <= STD_F32_TOLERANCE,
+        "device and std f32 run differ by {worst_f32:e} (allowed {STD_F32_TOLERANCE:e})"
+    );
+    assert!(
+        worst_f64 <= SIMULATE_F64_TOLERANCE,
+        "device and simulate (f64) differ by {worst_f64:e} (allowed {SIMULATE_F64_TOLERANCE:e})"
     );
 
-    let f = fields(&stdout);
-    let number = |k: &str| -> u64 {
-        f.get(k)
-            .and_then(|v| v.parse().ok())
-            .unwrap_or_else(|| panic!("no {k} in output"))
-    };
     // Under -icount shift=0 every instruction is 1 ns of virtual time: 40 per 25 MHz tick. The
     // calibration loop of known length shows the ratio holds (to its few set-up instructions).
     let per_tick = 1e9 / number("timer_hz") as f64;
