@@ -30,7 +30,9 @@
 //! let mut lp = ClosedLoop::new(
 //!     arm,
 //!     law,
-//!     |_, s: &State<f64, 6>| JointSensors::from_coordinates(&s.q, &s.qd),
+//!     |_: &TwoLinkFlexibleArm<f64>, s: &State<f64, 6>| {
+//!         JointSensors::from_coordinates(&s.q, &s.qd)
+//!     },
 //!     State::at_rest(q),
 //!     1e-3,
 //!     1,
