@@ -88,19 +88,25 @@ def _cmd_list(args: argparse.Namespace) -> int:
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
-    from .validation import run_validation, write_report
+    from .validation import ValidationSpecError, run_validation, summary_line, write_report
 
     folder = find_scenarios_dir(args.dir)
-    rows, results = run_validation(folder, workers=args.workers)
+    try:
+        rows, results = run_validation(folder, workers=args.workers)
+    except ValidationSpecError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     report = Path(args.report) if args.report else None
     write_report(rows, results, report, Path(args.json) if args.json else None,
                  plots=not args.no_plots)
-    failed = [r for r in rows if not r["pass"]]
     for r in rows:
-        mark = "PASS" if r["pass"] else "FAIL"
-        print(f"{mark}  {r['experiment']:<34} {r['quantity']:<44} ours={r['ours']}")
-    print(f"{len(rows) - len(failed)} passed, {len(failed)} failed")
-    return 1 if failed else 0
+        mark = r["status"].upper()
+        print(f"{mark:<11} {r['experiment']:<34} {r['check']:<28} ours={r['ours']}"
+              + (f"  ({r['reason']})" if r["status"] == "fail" else ""))
+    print(summary_line(rows))
+    # Only a failed row fails the run: `reported` checks nothing and `contradicts` is a
+    # documented disagreement with the paper (docs/paper-notes.md).
+    return 1 if any(r["status"] == "fail" for r in rows) else 0
 
 
 def build_parser() -> argparse.ArgumentParser:
