@@ -1,6 +1,6 @@
 """simulate_many: 2 threads equal a serial loop; Dask LocalCluster executors (in-process and
-two worker processes) run a sweep;
-the GIL is really released (threads overlap)."""
+two worker processes) run a sweep; the GIL is really released: a Python thread keeps running
+during a long run, and two runs in two threads overlap."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import copy
 import os
 import threading
 import time
-from typing import Any, Dict, List
+from typing import Any, Dict, List, Tuple
 
 import numpy as np
 import pytest
@@ -58,32 +58,75 @@ def test_first_error_is_raised_after_the_batch(base_scenario: Dict[str, Any]) ->
     assert "duration_s" in str(e.value)
 
 
+def long_run(base: Dict[str, Any], seconds: float) -> Dict[str, Any]:
+    """``base`` with enough plant sub-steps that one run takes about ``seconds`` here: the
+    cost is measured on this machine (a run's time is proportional to its sub-steps)."""
+    probe = copy.deepcopy(base)
+    probe["duration_s"], probe["substeps"] = 0.2, 20
+    t0 = time.perf_counter()
+    flexarm.simulate(probe)
+    per_substep = (time.perf_counter() - t0) / probe["substeps"]
+    out = copy.deepcopy(probe)
+    out["substeps"] = int(min(10_000, max(20, seconds / per_substep)))
+    return out
+
+
 def test_gil_is_released_during_a_run(base_scenario: Dict[str, Any]) -> None:
-    """A Python thread keeps counting while Rust simulates: with the GIL held it could not."""
-    long = copy.deepcopy(base_scenario)
-    long["duration_s"] = 3.0
-    ticks = 0
+    """A Python thread keeps running while Rust simulates: with the GIL held for the call it
+    could not take a single step until the call returned."""
+    long = long_run(base_scenario, 0.4)
+    stamps: List[float] = []
     stop = threading.Event()
 
     def count() -> None:
-        nonlocal ticks
         while not stop.is_set():
-            ticks += 1
+            stamps.append(time.perf_counter())
             time.sleep(0.001)
 
-    counter = threading.Thread(target=count)
+    counter = threading.Thread(target=count, daemon=True)
     counter.start()
     try:
+        time.sleep(0.02)
         t0 = time.perf_counter()
-        before = ticks
         flexarm.simulate(long)
-        elapsed = time.perf_counter() - t0
-        during = ticks - before
+        t1 = time.perf_counter()
     finally:
         stop.set()
         counter.join()
-    if elapsed > 0.05:
-        assert during >= 5, f"only {during} ticks in {elapsed:.3f} s: GIL held?"
+    elapsed = t1 - t0
+    # Not an `if`: the run must be long enough for the assertion to mean something.
+    assert elapsed > 0.1, f"the run took {elapsed:.3f} s: too short to show anything"
+    inside = [s for s in stamps if t0 < s < t1]
+    assert len(inside) >= 10, f"only {len(inside)} ticks in {elapsed:.3f} s: GIL held?"
+    # And it ran throughout the call, not only at its ends.
+    gaps = np.diff([t0, *inside, t1])
+    assert gaps.max() < 0.5 * elapsed, f"the counter stalled {gaps.max():.3f} s of {elapsed:.3f} s"
+
+
+def test_runs_in_two_threads_overlap(base_scenario: Dict[str, Any]) -> None:
+    """Two threads started together are both inside `simulate` at once. Were the GIL held, the
+    second could not even start its call until the first returned: the two spans would follow
+    each other (at most half of the longer one shared, even if the second got in first)."""
+    long = long_run(base_scenario, 0.3)
+    barrier = threading.Barrier(2)
+    spans: Dict[int, Tuple[float, float]] = {}
+
+    def work(i: int) -> None:
+        barrier.wait()
+        start = time.perf_counter()
+        flexarm.simulate(long)
+        spans[i] = (start, time.perf_counter())
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(2)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    (a0, b0), (a1, b1) = spans[0], spans[1]
+    shared = min(b0, b1) - max(a0, a1)
+    longer = max(b0 - a0, b1 - a1)
+    assert shared > 0.75 * longer, (
+        f"the runs shared {shared:.3f} s of {longer:.3f} s: they did not overlap")
 
 
 @pytest.mark.parametrize(
