@@ -58,9 +58,30 @@ def test_divergence_is_a_result_not_an_error_in_batches(base_scenario: Dict[str,
     assert [r.diverged for r in results] == [True, False]
 
 
+def divergence_lines(fig: "object", at: float) -> int:
+    """How many axes carry the red dotted line plot() draws at the divergence time."""
+    count = 0
+    for ax in fig.axes:  # type: ignore[attr-defined]
+        for line in ax.get_lines():
+            x = np.asarray(line.get_xdata(), dtype=float)
+            if (x.size == 2 and np.all(x == at) and line.get_linestyle() == ":"
+                    and line.get_color() == "red"):
+                count += 1
+    return count
+
+
 @pytest.mark.parametrize("fmt", ["png"])
 def test_plot_of_a_diverged_run(base_scenario: Dict[str, Any], tmp_path: Path, fmt: str) -> None:
     r = flexarm.simulate(unstable_cases(base_scenario)[-1])
+    assert r.diverged and r.diverged_at is not None
     fig = flexarm.plot(r, tmp_path / f"d.{fmt}")
     assert (tmp_path / f"d.{fmt}").stat().st_size > 1000
-    assert "diverged" in fig.texts[0].get_text() if fig.texts else True
+    assert fig.get_suptitle().endswith(f" — diverged at {r.diverged_at:.4g} s")
+    assert divergence_lines(fig, r.diverged_at) >= 5
+
+
+def test_plot_of_a_stable_run_says_nothing_of_divergence(base_scenario: Dict[str, Any]) -> None:
+    r = flexarm.simulate(base_scenario)
+    fig = flexarm.plot(r)
+    assert "diverged" not in fig.get_suptitle()
+    assert divergence_lines(fig, float(r.t[-1])) == 0
