@@ -180,12 +180,12 @@ pub struct RobustCompositeSpec {
 
 /// Presets of `single_link_elastic_joint` (seed 004 Table 1: nominal values, and every
 /// variation zone at its top).
-pub const SINGLE_LINK_PRESETS: &[(&str, fn() -> SingleLinkElasticJoint<f64>)] = &[
+pub const SINGLE_LINK_PRESETS: Presets<SingleLinkElasticJoint<f64>> = &[
     ("nominal", SingleLinkElasticJoint::nominal),
     ("worst_case", SingleLinkElasticJoint::worst_case),
 ];
 /// Presets of `two_link_elastic_joint` (seed 004 §6.2).
-pub const TWO_LINK_PRESETS: &[(&str, fn() -> TwoLinkElasticJoint<f64>)] =
+pub const TWO_LINK_PRESETS: Presets<TwoLinkElasticJoint<f64>> =
     &[("paper", TwoLinkElasticJoint::paper)];
 
 fn joint<T: RealField + Copy>(j: &JointParams<f64>) -> JointParams<T> {

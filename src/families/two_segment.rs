@@ -81,7 +81,7 @@ pub struct InversionSpec {
 }
 
 /// Preset names of `two_segment`.
-pub const PRESETS: &[(&str, fn() -> TwoSegmentParams<f64>)] =
+pub const PRESETS: Presets<TwoSegmentParams<f64>> =
     &[("de_luca_lanari_ulivi", TwoSegmentParams::paper)];
 
 /// The arm's parameters at `path`: given over preset over default (dampings and gravity 0).

@@ -5,6 +5,9 @@
 use crate::setup::err;
 use crate::ScenarioError;
 
+/// A family's presets: (name, constructor of the preset's parameters).
+pub type Presets<P> = &'static [(&'static str, fn() -> P)];
+
 /// A plant section being resolved at `path` against an optional preset `P`.
 pub(crate) struct Merge<'a, P> {
     path: &'a str,
@@ -17,7 +20,7 @@ impl<'a, P: Clone> Merge<'a, P> {
         path: &'a str,
         kind: &str,
         name: Option<&str>,
-        presets: &[(&str, fn() -> P)],
+        presets: Presets<P>,
     ) -> Result<Self, ScenarioError> {
         let preset = match name {
             None => None,

@@ -8,6 +8,7 @@
 pub(crate) mod merge;
 mod schema;
 
+pub use merge::Presets;
 pub use schema::*;
 
 use crate::ScenarioError;

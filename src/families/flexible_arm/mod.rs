@@ -191,7 +191,7 @@ fn feliu_light_arm() -> ArmData {
 }
 
 /// Presets of `flexible_arm` (their friction comes from the scenario).
-pub(crate) const PRESETS: &[(&str, fn() -> ArmData)] = &[
+pub(crate) const PRESETS: Presets<ArmData> = &[
     ("de_luca_siciliano", de_luca_siciliano),
     ("feliu_light_arm", feliu_light_arm),
 ];
