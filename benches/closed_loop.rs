@@ -1,16 +1,21 @@
 //! Per-law `update` and per-experiment closed-loop step (sensors, law update, plant sub-steps
-//! over one control period), in f64 and f32. The experiments are built once, in
-//! `flexarm::experiments`, exactly as their tests set them up; timing only here, never in
-//! tests. `cargo bench --bench closed_loop`.
+//! over one control period), in f64 and f32. Every experiment is its shipped scenario
+//! (`flexarm::shipped`, the one definition of every paper experiment), built by
+//! `flexarm::families::build` into the typed loop `simulate` runs and handed to this file's
+//! [`Visit`]: the benched step is monomorphized for its plant and law, no trait object. Which
+//! experiments: `benches/common/mod.rs`. Timing only here, never in tests.
+//! `cargo bench --bench closed_loop`.
 
+mod common;
+
+use common::{EXPERIMENTS, INVERSION, INVERSION_STATE_FROM};
 use criterion::{criterion_group, criterion_main, Criterion};
-use flexarm::ctrl::laws::deluca_siciliano::GravityCompensation;
-use flexarm::ctrl::laws::output_regulation::InversionLaw;
-use flexarm::ctrl::{ControlLaw, TorqueLimits};
-use flexarm::dyn_core::models::two_segment::TwoSegmentArm;
-use flexarm::dyn_core::nalgebra::RealField;
-use flexarm::dyn_core::Plant;
-use flexarm::experiments::{self as ex, ClosedLoop};
+use flexarm::ctrl::{ClosedLoop, ControlLaw};
+use flexarm::dyn_core::nalgebra::{RealField, SVector};
+use flexarm::dyn_core::{Plant, State};
+use flexarm::experiment::visit_shipped;
+use flexarm::families::{Experiment, Visit};
+use flexarm::sensors::SensorChannels;
 use std::hint::black_box;
 
 /// Control periods run before measuring, so that the trajectory laws are mid-motion (0.3 s
@@ -34,7 +39,7 @@ where
     L: ControlLaw<T, U>,
 {
     for _ in 0..WARM_STEPS {
-        if lp.step().is_none() {
+        if lp.step().is_err() {
             lp.reset();
         }
     }
@@ -66,7 +71,7 @@ fn bench_experiment<T, P, L, const N: usize, const U: usize>(
     c.bench_function(&format!("closed_loop_step/{name}"), |b| {
         b.iter(|| {
             k += 1;
-            if black_box(&mut lp).step().is_none() || k >= RUN_STEPS {
+            if black_box(&mut lp).step().is_err() || k >= RUN_STEPS {
                 lp.reset();
                 k = 0;
             }
@@ -74,141 +79,118 @@ fn bench_experiment<T, P, L, const N: usize, const U: usize>(
     });
 }
 
-fn both<F64, F32>(c: &mut Criterion, name: &str, f64_loop: F64, f32_loop: F32)
-where
-    F64: FnOnce(&mut Criterion, &str),
-    F32: FnOnce(&mut Criterion, &str),
-{
-    f64_loop(c, &format!("{name}/f64"));
-    f32_loop(c, &format!("{name}/f32"));
+/// Benches the experiment it is handed under `name`.
+struct Bench<'a> {
+    c: &'a mut Criterion,
+    name: String,
+}
+
+impl<T: RealField + Copy> Visit<T> for Bench<'_> {
+    type Output = ();
+    fn visit<P, L, const N: usize, const U: usize, const Y: usize>(
+        self,
+        e: Experiment<T, P, L, N, U, Y>,
+    ) where
+        P: Plant<T, N, U> + 'static,
+        L: ControlLaw<T, U> + 'static,
+        L::Sensors: SensorChannels<T>,
+    {
+        bench_experiment(self.c, &self.name, e.closed_loop);
+    }
+}
+
+fn shipped<T: RealField + Copy>(name: &str, visitor: impl Visit<T, Output = ()>) {
+    if let Err(e) = visit_shipped::<T, _>(name, visitor) {
+        panic!("shipped scenario {name}: {e}");
+    }
 }
 
 fn experiments(c: &mut Criterion) {
-    both(
-        c,
-        "deluca_siciliano_pd",
-        |c, n| {
-            bench_experiment(
-                c,
-                n,
-                ex::deluca_siciliano::<f64>(GravityCompensation::Constant),
-            )
-        },
-        |c, n| {
-            bench_experiment(
-                c,
-                n,
-                ex::deluca_siciliano::<f32>(GravityCompensation::Constant),
-            )
-        },
-    );
-    both(
-        c,
-        "deluca_siciliano_eq30",
-        |c, n| {
-            bench_experiment(
-                c,
-                n,
-                ex::deluca_siciliano::<f64>(GravityCompensation::Configuration),
-            )
-        },
-        |c, n| {
-            bench_experiment(
-                c,
-                n,
-                ex::deluca_siciliano::<f32>(GravityCompensation::Configuration),
-            )
-        },
-    );
-    both(
-        c,
-        "cheong_chung_youm",
-        |c, n| bench_experiment(c, n, ex::cheong_chung_youm::<f64>()),
-        |c, n| bench_experiment(c, n, ex::cheong_chung_youm::<f32>()),
-    );
-    both(
-        c,
-        "dlu_linear",
-        |c, n| bench_experiment(c, n, ex::dlu_linear::<f64>()),
-        |c, n| bench_experiment(c, n, ex::dlu_linear::<f32>()),
-    );
-    both(
-        c,
-        "dlu_direct",
-        |c, n| bench_experiment(c, n, ex::dlu_direct::<f64>()),
-        |c, n| bench_experiment(c, n, ex::dlu_direct::<f32>()),
-    );
-    both(
-        c,
-        "dlu_indirect",
-        |c, n| bench_experiment(c, n, ex::dlu_indirect::<f64>()),
-        |c, n| bench_experiment(c, n, ex::dlu_indirect::<f32>()),
-    );
-    both(
-        c,
-        "dlu_mixed",
-        |c, n| bench_experiment(c, n, ex::dlu_mixed::<f64>()),
-        |c, n| bench_experiment(c, n, ex::dlu_mixed::<f32>()),
-    );
-    both(
-        c,
-        "feliu_nested",
-        |c, n| bench_experiment(c, n, ex::feliu_nested::<f64>()),
-        |c, n| bench_experiment(c, n, ex::feliu_nested::<f32>()),
-    );
-    both(
-        c,
-        "feliu_joint_pd",
-        |c, n| bench_experiment(c, n, ex::feliu_joint_pd::<f64>()),
-        |c, n| bench_experiment(c, n, ex::feliu_joint_pd::<f32>()),
-    );
-    use ex::{SingleLinkLaw as Law, SingleLinkPlant as Plant};
-    for (name, law, plant) in [
-        ("spong_nominal", Law::Spong, Plant::Nominal),
-        ("spong_worst", Law::Spong, Plant::WorstCase),
-        ("robust_nominal", Law::Robust, Plant::Nominal),
-        ("robust_worst", Law::Robust, Plant::WorstCase),
-    ] {
-        both(
-            c,
-            name,
-            |c, n| bench_experiment(c, n, ex::taghirad_khosravi_single::<f64>(law, plant, false)),
-            |c, n| bench_experiment(c, n, ex::taghirad_khosravi_single::<f32>(law, plant, false)),
-        );
+    for name in EXPERIMENTS {
+        let f64_name = format!("{name}/f64");
+        shipped::<f64>(name, Bench { c, name: f64_name });
+        let f32_name = format!("{name}/f32");
+        shipped::<f32>(name, Bench { c, name: f32_name });
     }
-    both(
-        c,
-        "tk_two_link",
-        |c, n| bench_experiment(c, n, ex::taghirad_khosravi_two_link::<f64>(false)),
-        |c, n| bench_experiment(c, n, ex::taghirad_khosravi_two_link::<f32>(false)),
-    );
+}
+
+/// A loop's state after the warm-up, as f64 (q, q̇), and its sample time (s).
+struct WarmedState;
+
+impl<T: RealField + Copy> Visit<T> for WarmedState {
+    type Output = (Vec<f64>, Vec<f64>, f64);
+    fn visit<P, L, const N: usize, const U: usize, const Y: usize>(
+        self,
+        e: Experiment<T, P, L, N, U, Y>,
+    ) -> Self::Output
+    where
+        P: Plant<T, N, U> + 'static,
+        L: ControlLaw<T, U> + 'static,
+        L::Sensors: SensorChannels<T>,
+    {
+        let lp = warmed(e.closed_loop);
+        let f = |x: &T| x.to_subset().unwrap_or(f64::NAN);
+        (
+            lp.state.q.iter().map(f).collect(),
+            lp.state.qd.iter().map(f).collect(),
+            f(&lp.time_s()),
+        )
+    }
+}
+
+/// Benches the `update` of the law it is handed at a given plant state and time (another
+/// loop's warmed state: see [`INVERSION_STATE_FROM`]).
+struct LawAt<'a> {
+    c: &'a mut Criterion,
+    name: String,
+    at: (Vec<f64>, Vec<f64>, f64),
+}
+
+impl<T: RealField + Copy> Visit<T> for LawAt<'_> {
+    type Output = ();
+    fn visit<P, L, const N: usize, const U: usize, const Y: usize>(
+        self,
+        e: Experiment<T, P, L, N, U, Y>,
+    ) where
+        P: Plant<T, N, U> + 'static,
+        L: ControlLaw<T, U> + 'static,
+        L::Sensors: SensorChannels<T>,
+    {
+        let (q, qd, t) = self.at;
+        let k = |x: f64| flexarm::dyn_core::nalgebra::convert::<f64, T>(x);
+        assert_eq!(q.len(), N, "{}: the state is of another plant", self.name);
+        let mut lp = e.closed_loop;
+        lp.set_state(State::new(
+            SVector::from_fn(|i, _| k(q[i])),
+            SVector::from_fn(|i, _| k(qd[i])),
+        ));
+        let sensors = lp.sensors();
+        let t = k(t);
+        let mut state = lp.ctrl.clone();
+        self.c
+            .bench_function(&format!("law_update/{}", self.name), |b| {
+                b.iter(|| {
+                    lp.law
+                        .update(black_box(&mut state), black_box(t), black_box(&sensors))
+                })
+            });
+    }
 }
 
 /// The seed 002 inversion law (eq. 37) has no steady closed loop (it runs away by design),
 /// so only its `update` is timed, mid-motion on the linear-regulator loop's state.
-fn inversion<T: RealField + Copy>(c: &mut Criterion, name: &str) {
-    let lp = warmed(ex::dlu_linear::<T>());
-    let k = |x: f64| flexarm::dyn_core::nalgebra::convert::<f64, T>(x);
-    let law = InversionLaw::new(
-        &TwoSegmentArm::<T>::paper(),
-        ex::quintic::<T>(),
-        k(-1300.0),
-        k(-40.0),
-        TorqueLimits::unlimited(),
-    );
-    let Ok(law) = law else {
-        return;
+fn inversion<T: RealField + Copy>(c: &mut Criterion, scalar: &str) {
+    let at = match visit_shipped::<T, _>(INVERSION_STATE_FROM, WarmedState) {
+        Ok(at) => at,
+        Err(e) => panic!("shipped scenario {INVERSION_STATE_FROM}: {e}"),
     };
-    let sensors = lp.sensors();
-    let t = lp.time_s();
-    c.bench_function(&format!("law_update/{name}"), |b| {
-        b.iter(|| law.update(black_box(&mut ()), black_box(t), black_box(&sensors)))
-    });
+    let name = format!("{INVERSION}/{scalar}");
+    shipped::<T>(INVERSION, LawAt { c, name, at });
 }
 
 fn laws_only(c: &mut Criterion) {
-    inversion::<f64>(c, "dlu_inversion/f64");
-    inversion::<f32>(c, "dlu_inversion/f32");
+    inversion::<f64>(c, "f64");
+    inversion::<f32>(c, "f32");
 }
 
 criterion_group!(benches, experiments, laws_only);

@@ -3,11 +3,15 @@
 //! Seeded states; timing only here, never in tests. `cargo bench --bench models`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use flexarm::ctrl::ControlLaw;
 use flexarm::dyn_core::models::elastic_joint::{SingleLinkElasticJoint, TwoLinkElasticJoint};
 use flexarm::dyn_core::models::flexible_link::{FlexibleArmParams, FlexibleLinkArm};
 use flexarm::dyn_core::models::two_segment::TwoSegmentArm;
 use flexarm::dyn_core::nalgebra::{RealField, SVector};
 use flexarm::dyn_core::{integrate, Method, Plant, State};
+use flexarm::experiment::visit_shipped;
+use flexarm::families::{Experiment, Visit};
+use flexarm::sensors::SensorChannels;
 use std::hint::black_box;
 
 /// A fixed, non-trivial state: every coordinate and rate non-zero, so no branch is skipped.
@@ -105,17 +109,39 @@ fn models(c: &mut Criterion) {
     }
     // The Feliu one-link arm with tanh Coulomb friction on the joint: the plant the IMEX
     // step is for (friction implicit; the other plants have none, so there it is its
-    // explicit six-stage part).
-    bench_plant(
-        c,
-        "feliu_friction_arm/f64",
-        &flexarm::experiments::feliu_plant::<f64>(),
-    );
-    bench_plant(
-        c,
-        "feliu_friction_arm/f32",
-        &flexarm::experiments::feliu_plant::<f32>(),
-    );
+    // explicit six-stage part). The plant of the shipped `feliu_nested_loops` scenario
+    // (`feliu_light_arm` + 0.4 N m Coulomb friction, tanh scale 1 mrad/s).
+    for_plant::<f64>(c, FELIU, "feliu_friction_arm/f64");
+    for_plant::<f32>(c, FELIU, "feliu_friction_arm/f32");
+}
+
+/// The shipped scenario whose plant `feliu_friction_arm` benches.
+const FELIU: &str = "feliu_nested_loops";
+
+/// Benches the plant of the experiment it is handed.
+struct BenchPlant<'a> {
+    c: &'a mut Criterion,
+    name: &'a str,
+}
+
+impl<T: RealField + Copy> Visit<T> for BenchPlant<'_> {
+    type Output = ();
+    fn visit<P, L, const N: usize, const U: usize, const Y: usize>(
+        self,
+        e: Experiment<T, P, L, N, U, Y>,
+    ) where
+        P: Plant<T, N, U> + 'static,
+        L: ControlLaw<T, U> + 'static,
+        L::Sensors: SensorChannels<T>,
+    {
+        bench_plant(self.c, self.name, &e.closed_loop.plant);
+    }
+}
+
+fn for_plant<T: RealField + Copy>(c: &mut Criterion, scenario: &str, name: &str) {
+    if let Err(e) = visit_shipped::<T, _>(scenario, BenchPlant { c, name }) {
+        panic!("shipped scenario {scenario}: {e}");
+    }
 }
 
 criterion_group!(benches, models);
