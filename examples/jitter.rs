@@ -1,6 +1,7 @@
 //! Step-time distribution of a closed-loop experiment:
 //! `cargo run --release --example jitter -- <experiment|none> [steps]` runs `steps` (default 10⁶)
-//! closed-loop steps of `flexarm::experiments::by_name(<experiment>)` after 10⁴ warm-up steps,
+//! closed-loop steps of the shipped scenario `<experiment>` (`flexarm::experiment::by_name`, any
+//! name of `flexarm::shipped::names()`; default `deluca_siciliano_eq8`) after 10⁴ warm-up steps,
 //! times each with `std::time::Instant`, and prints JSON: p50, p99, p99.9 and max step time
 //! (ns), the steps over 1 µs and 10 µs, over the 1 kHz (1 ms) and 10 kHz (100 µs) budgets,
 //! and the total time timed. `none` times empty steps: the machine's own interruptions. The experiment
@@ -14,7 +15,7 @@
 //! target/release/examples/jitter <experiment>`, as root); what is left is the kernel's timer
 //! tick and the hypervisor. `docs/performance.md` says under which load it ran.
 
-use flexarm::experiments::{by_name, Experiment, NAMES};
+use flexarm::experiment::{by_name, Steppable};
 use std::time::Instant;
 
 /// Control periods between restarts of the experiment (its first 3 s).
@@ -99,7 +100,7 @@ impl StepTimes {
 /// and the machine alone, whose tail shows how often the machine takes the CPU away — the
 /// floor under every experiment's tail).
 enum Work {
-    Experiment(Box<dyn Experiment>),
+    Experiment(Box<dyn Steppable>),
     Nothing,
 }
 
@@ -123,7 +124,7 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let name = args
         .next()
-        .unwrap_or_else(|| "deluca_siciliano_pd".to_string());
+        .unwrap_or_else(|| "deluca_siciliano_eq8".to_string());
     let steps: usize = args
         .next()
         .map(|s| s.parse().expect("steps: a positive integer"))
@@ -131,11 +132,14 @@ fn main() {
     let mut exp = if name == "none" {
         Work::Nothing
     } else {
-        let Some(exp) = by_name(&name) else {
-            eprintln!("unknown experiment {name:?}; one of {NAMES:?}, or none");
-            std::process::exit(2);
-        };
-        Work::Experiment(exp)
+        match by_name(&name) {
+            Ok(exp) => Work::Experiment(exp),
+            Err(e) => {
+                // The error names every shipped scenario.
+                eprintln!("{e}; or none");
+                std::process::exit(2);
+            }
+        }
     };
     let mut restarts = 0usize;
     for _ in 0..10_000 {

@@ -9,16 +9,23 @@
 //! ```
 //!
 //! The instructions per update are callgrind's total over the `updates` calls divided by
-//! `updates`; `scripts/law_instructions.sh` does that for every law. Experiment names are those
-//! of `flexarm::experiments::NAMES` plus `dlu_inversion` (seed 002 eq. 37, `update` only).
-//! `law_instructions --list` prints them.
+//! `updates`; `scripts/law_instructions.sh` does that for every law. `<experiment>` is a shipped
+//! scenario name (`flexarm::shipped`), its loop built by `flexarm::families::build` and handed
+//! to this file's visitor. The seed 002 inversion law (`deluca_lanari_ulivi_inversion`, whose
+//! loop runs away by design) is measured, as in the bench, at the warmed state of the
+//! linear-regulator loop. `law_instructions --list` prints the measured experiments
+//! (`benches/common/mod.rs`) and the inversion law.
 
-use flexarm::ctrl::laws::deluca_siciliano::GravityCompensation;
-use flexarm::ctrl::laws::output_regulation::InversionLaw;
-use flexarm::ctrl::{ControlLaw, TorqueLimits};
-use flexarm::dyn_core::models::two_segment::TwoSegmentArm;
-use flexarm::dyn_core::Plant;
-use flexarm::experiments::{self as ex, ClosedLoop, SingleLinkLaw, SingleLinkPlant, NAMES};
+#[path = "../benches/common/mod.rs"]
+mod common;
+
+use common::{EXPERIMENTS, INVERSION, INVERSION_STATE_FROM};
+use flexarm::ctrl::{ClosedLoop, ControlLaw};
+use flexarm::dyn_core::nalgebra::SVector;
+use flexarm::dyn_core::{Plant, State};
+use flexarm::experiment::visit_shipped;
+use flexarm::families::{Experiment, Visit};
+use flexarm::sensors::SensorChannels;
 use std::hint::black_box;
 
 /// Control periods run before measuring, as in `benches/closed_loop.rs`.
@@ -39,76 +46,100 @@ fn measured_updates<L: ControlLaw<f64, U>, const U: usize>(
     }
 }
 
-fn run<P, L, const N: usize, const U: usize>(mut lp: ClosedLoop<f64, P, L, N, U>, updates: usize)
+fn warmed<P, L, const N: usize, const U: usize>(
+    mut lp: ClosedLoop<f64, P, L, N, U>,
+) -> ClosedLoop<f64, P, L, N, U>
 where
     P: Plant<f64, N, U>,
     L: ControlLaw<f64, U>,
 {
     for _ in 0..WARM_STEPS {
-        if lp.step().is_none() {
+        if lp.step().is_err() {
             lp.reset();
         }
     }
-    let sensors = lp.sensors();
-    measured_updates(&lp.law, &lp.ctrl, lp.time_s(), &sensors, updates);
+    lp
+}
+
+/// A loop's state (q, q̇) and sample time after the warm-up.
+struct WarmedState;
+
+impl Visit<f64> for WarmedState {
+    type Output = (Vec<f64>, Vec<f64>, f64);
+    fn visit<P, L, const N: usize, const U: usize, const Y: usize>(
+        self,
+        e: Experiment<f64, P, L, N, U, Y>,
+    ) -> Self::Output
+    where
+        P: Plant<f64, N, U> + 'static,
+        L: ControlLaw<f64, U> + 'static,
+        L::Sensors: SensorChannels<f64>,
+    {
+        let lp = warmed(e.closed_loop);
+        (
+            lp.state.q.iter().copied().collect(),
+            lp.state.qd.iter().copied().collect(),
+            lp.time_s(),
+        )
+    }
+}
+
+/// Measures `updates` updates of the law it is handed: at its own loop's warmed state, or at
+/// `at` (another loop's, [`WarmedState`]).
+struct Measure {
+    updates: usize,
+    at: Option<(Vec<f64>, Vec<f64>, f64)>,
+}
+
+impl Visit<f64> for Measure {
+    type Output = ();
+    fn visit<P, L, const N: usize, const U: usize, const Y: usize>(
+        self,
+        e: Experiment<f64, P, L, N, U, Y>,
+    ) where
+        P: Plant<f64, N, U> + 'static,
+        L: ControlLaw<f64, U> + 'static,
+        L::Sensors: SensorChannels<f64>,
+    {
+        let (lp, t) = match self.at {
+            None => {
+                let lp = warmed(e.closed_loop);
+                let t = lp.time_s();
+                (lp, t)
+            }
+            Some((q, qd, t)) => {
+                assert_eq!(q.len(), N, "the state is of another plant");
+                let mut lp = e.closed_loop;
+                lp.set_state(State::new(
+                    SVector::from_fn(|i, _| q[i]),
+                    SVector::from_fn(|i, _| qd[i]),
+                ));
+                (lp, t)
+            }
+        };
+        measured_updates(&lp.law, &lp.ctrl, t, &lp.sensors(), self.updates);
+    }
 }
 
 #[allow(clippy::expect_used)] // a measurement tool: bad arguments end it
 fn main() {
     let mut args = std::env::args().skip(1);
-    let name = args.next().unwrap_or_else(|| "dlu_direct".to_string());
+    let name = args
+        .next()
+        .unwrap_or_else(|| "deluca_lanari_ulivi_direct".to_string());
     if name == "--list" {
-        for n in NAMES.iter().chain(["dlu_inversion"].iter()) {
+        for n in EXPERIMENTS.iter().chain([INVERSION].iter()) {
             println!("{n}");
         }
         return;
     }
     let updates: usize = args.next().map_or(1000, |s| s.parse().expect("updates"));
-    use SingleLinkLaw as Law;
-    use SingleLinkPlant as Pl;
-    let single = |law, plant| ex::taghirad_khosravi_single::<f64>(law, plant, false);
-    match name.as_str() {
-        "deluca_siciliano_pd" => run(
-            ex::deluca_siciliano::<f64>(GravityCompensation::Constant),
-            updates,
-        ),
-        "deluca_siciliano_eq30" => run(
-            ex::deluca_siciliano::<f64>(GravityCompensation::Configuration),
-            updates,
-        ),
-        "cheong_chung_youm" => run(ex::cheong_chung_youm::<f64>(), updates),
-        "dlu_linear" => run(ex::dlu_linear::<f64>(), updates),
-        "dlu_direct" => run(ex::dlu_direct::<f64>(), updates),
-        "dlu_indirect" => run(ex::dlu_indirect::<f64>(), updates),
-        "dlu_mixed" => run(ex::dlu_mixed::<f64>(), updates),
-        "feliu_nested" => run(ex::feliu_nested::<f64>(), updates),
-        "feliu_joint_pd" => run(ex::feliu_joint_pd::<f64>(), updates),
-        "spong_nominal" => run(single(Law::Spong, Pl::Nominal), updates),
-        "spong_worst" => run(single(Law::Spong, Pl::WorstCase), updates),
-        "robust_nominal" => run(single(Law::Robust, Pl::Nominal), updates),
-        "robust_worst" => run(single(Law::Robust, Pl::WorstCase), updates),
-        "tk_two_link" => run(ex::taghirad_khosravi_two_link::<f64>(false), updates),
-        "dlu_inversion" => {
-            // As the bench: mid-motion on the linear-regulator loop's state.
-            let mut lp = ex::dlu_linear::<f64>();
-            for _ in 0..WARM_STEPS {
-                if lp.step().is_none() {
-                    lp.reset();
-                }
-            }
-            let law = InversionLaw::new(
-                &TwoSegmentArm::paper(),
-                ex::quintic::<f64>(),
-                -1300.0,
-                -40.0,
-                TorqueLimits::unlimited(),
-            )
-            .expect("valid gains");
-            measured_updates(&law, &(), lp.time_s(), &lp.sensors(), updates);
-        }
-        _ => {
-            eprintln!("unknown experiment {name:?}; one of {NAMES:?} or dlu_inversion");
-            std::process::exit(2);
-        }
+    let at = (name == INVERSION).then(|| {
+        visit_shipped::<f64, _>(INVERSION_STATE_FROM, WarmedState).expect("shipped scenario")
+    });
+    if let Err(e) = visit_shipped::<f64, _>(&name, Measure { updates, at }) {
+        // The error names every shipped scenario.
+        eprintln!("{e}");
+        std::process::exit(2);
     }
 }

@@ -1,18 +1,25 @@
-//! How many RK4 sub-steps per control period each experiment needs: runs every experiment of
-//! `flexarm::experiments` (f64) for `steps` control periods (default 3000 = 3 s) with
-//! 1, 2, 4, … sub-steps and compares each run, sample by sample, with a reference run at
-//! `reference` sub-steps (default 256). One JSON line per experiment and sub-step count: the
-//! largest |q − q_ref| and |q̇ − q̇_ref| over the whole run, and whether the run stayed finite.
+//! How many RK4 sub-steps per control period each experiment needs: runs the closed loop of
+//! each shipped scenario named (`flexarm::shipped`; default: the measured experiments of
+//! `benches/common/mod.rs`; `--all`: every shipped scenario) in f64 for `steps` control periods
+//! (default 3000 = 3 s, whatever the scenario's `duration_s`) with 1, 2, 4, … sub-steps and
+//! compares each run, sample by sample, with a reference run at `reference` sub-steps (default
+//! 256). One JSON line per experiment and sub-step count: the largest |q − q_ref| and
+//! |q̇ − q̇_ref| over the whole run, and whether the run stayed finite. `shipped_substeps` is the
+//! scenario's `substeps`.
 //!
-//! `cargo run --release --example substep_convergence [steps] [reference] [experiment ...]
+//! `cargo run --release --example substep_convergence [steps] [reference] [experiment ... | --all]
 //! [--method rk4|semi_implicit_euler|imex_friction]`
 
+#[path = "../benches/common/mod.rs"]
+mod common;
+
 use flex_dyn::Method;
-use flexarm::experiments::{by_name, Experiment, NAMES};
+use flexarm::experiment::{by_name, Steppable};
+use flexarm::shipped;
 
 /// The samples of one run: the state after every control period (q then q̇), or fewer if
 /// the run stopped being finite.
-fn run(exp: &mut dyn Experiment, substeps: usize, steps: usize) -> Vec<Vec<f64>> {
+fn run(exp: &mut dyn Steppable, substeps: usize, steps: usize) -> Vec<Vec<f64>> {
     exp.reset();
     exp.set_substeps(substeps);
     let mut samples = Vec::with_capacity(steps);
@@ -34,7 +41,9 @@ fn main() {
     let mut method = None;
     let mut chosen: Vec<String> = Vec::new();
     while let Some(a) = args.next() {
-        if a == "--method" {
+        if a == "--all" {
+            chosen.extend(shipped::names().map(String::from));
+        } else if a == "--method" {
             method = match args.next().as_deref() {
                 Some("rk4") => Some(Method::Rk4),
                 Some("semi_implicit_euler") => Some(Method::SemiImplicitEuler),
@@ -51,14 +60,18 @@ fn main() {
         }
     }
     let names: Vec<&str> = if chosen.is_empty() {
-        NAMES.to_vec()
+        common::EXPERIMENTS.to_vec()
     } else {
         chosen.iter().map(String::as_str).collect()
     };
     for name in names {
-        let Some(mut exp) = by_name(name) else {
-            eprintln!("unknown experiment {name}");
-            std::process::exit(2);
+        let mut exp = match by_name(name) {
+            Ok(exp) => exp,
+            Err(e) => {
+                // The error names every shipped scenario.
+                eprintln!("{e}");
+                std::process::exit(2);
+            }
         };
         let shipped = exp.substeps();
         let reference_run = run(exp.as_mut(), reference, steps);

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Instructions per control-law update, with callgrind (valgrind):
-#   scripts/law_instructions.sh [experiment ...]   (default: every law, incl. dlu_inversion)
+#   scripts/law_instructions.sh [experiment ...]   (shipped scenario names; default: the laws of
+#   the measured experiments of benches/common/mod.rs and deluca_lanari_ulivi_inversion)
 # Prints one JSON line per law: instructions per update (mean over 1000 updates at the
 # mid-motion reading of the law_update bench). With CG_KEEP=dir, keeps each profile as
 # dir/<experiment>.cg for callgrind_annotate.

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Instructions per closed-loop step across random states, with callgrind (valgrind):
-#   scripts/step_instructions.sh [experiment ...]   (default: every experiment)
+#   scripts/step_instructions.sh [experiment ...]   (shipped scenario names; default: the
+#   measured experiments of benches/common/mod.rs, `--list`; every shipped one: `--list-all`)
 # Prints one JSON line per experiment: min/max/mean instructions per step over 100 states
 # (10 steps each) and the spread (max − min) / mean.
 set -euo pipefail
@@ -8,7 +9,7 @@ cd "$(dirname "$0")/.."
 cargo build --release --example step_instructions >/dev/null 2>&1
 bin=target/release/examples/step_instructions
 if [ $# -eq 0 ]; then
-  # Every experiment of flexarm::experiments::NAMES.
+  # The measured experiments (benches/common/mod.rs).
   mapfile -t names < <("$bin" --list)
   set -- "${names[@]}"
 fi
