@@ -1,18 +1,23 @@
-//! The plant sub-steps each paper experiment ships with are enough: over 3 s of closed loop
-//! (3000 control periods), sample by sample, the run stays within 1e-6 (rad or m) in every
-//! coordinate and 1e-3 (rad/s or m/s) in every rate of the same loop integrated with 64
-//! sub-steps per period (which is itself within 1e-11 of a 256-sub-step run). The full sweep
-//! over 1, 2, 4, … sub-steps is `cargo run --release --example substep_convergence`.
+//! The plant sub-steps each shipped scenario (`flexarm::shipped`, the one definition of every
+//! paper experiment) ships with are enough: over 3 s of closed loop (3000 control periods),
+//! sample by sample, the run stays within 1e-6 (rad or m) in every coordinate and 1e-3 (rad/s
+//! or m/s) in every rate of the same loop integrated with 64 sub-steps per period (which is
+//! itself within 1e-11 of a 256-sub-step run) — except the loops that run away by design
+//! (`common::RUN_AWAY`), which are checked to run away. The full sweep over 1, 2, 4, …
+//! sub-steps is `cargo run --release --example substep_convergence`.
+
+mod common;
 
 use flex_dyn::Method;
-use flexarm::experiments::{by_name, Experiment, NAMES};
+use flexarm::experiment::{by_name, Steppable};
+use flexarm::shipped;
 
 const STEPS: usize = 3000;
 const REFERENCE_SUBSTEPS: usize = 64;
 const POSITION_TOLERANCE: f64 = 1e-6;
 const RATE_TOLERANCE: f64 = 1e-3;
 
-fn run(exp: &mut dyn Experiment, substeps: usize) -> Vec<Vec<f64>> {
+fn run(exp: &mut dyn Steppable, substeps: usize) -> Vec<Vec<f64>> {
     exp.reset();
     exp.set_substeps(substeps);
     (0..STEPS)
@@ -36,10 +41,35 @@ fn deviation(a: &[Vec<f64>], b: &[Vec<f64>]) -> (f64, f64) {
     (dq, dqd)
 }
 
+/// Whether the loop runs away over [`STEPS`] periods: a period fails, or a coordinate leaves
+/// ±1000 (rad or m).
+fn runs_away(exp: &mut dyn Steppable) -> bool {
+    exp.reset();
+    for _ in 0..STEPS {
+        if !exp.step() {
+            return true;
+        }
+        let s = exp.state_f64();
+        if s[..s.len() / 2].iter().any(|q| q.abs() > 1e3) {
+            return true;
+        }
+    }
+    false
+}
+
 #[test]
 fn shipped_substeps_match_a_converged_run() {
-    for name in NAMES {
-        let mut exp = by_name(name).expect("known experiment");
+    for name in shipped::names() {
+        if common::RUN_AWAY.contains(&name) {
+            // No converged run to match: the loop runs away at any sub-step count.
+            let mut exp = by_name(name).expect("shipped scenario");
+            assert!(
+                runs_away(exp.as_mut()),
+                "{name}: listed as running away, but does not"
+            );
+            continue;
+        }
+        let mut exp = by_name(name).expect("shipped scenario");
         let shipped = exp.substeps();
         let shipped_run = run(exp.as_mut(), shipped);
         let reference = run(exp.as_mut(), REFERENCE_SUBSTEPS);
@@ -57,7 +87,7 @@ fn the_friction_loops_need_their_substeps() {
     // The tanh Coulomb friction makes the Feliu plant stiff near stick: one RK4 step per period
     // leaves the joint PD's run 3e-5 away from the converged one, so its 8 sub-steps are not
     // padding (and the check above can fail).
-    let mut exp = by_name("feliu_joint_pd").expect("known experiment");
+    let mut exp = by_name("feliu_joint_pd").expect("shipped scenario");
     let one = run(exp.as_mut(), 1);
     let reference = run(exp.as_mut(), REFERENCE_SUBSTEPS);
     let (dq, _) = deviation(&one, &reference);
@@ -71,7 +101,7 @@ fn implicit_friction_does_not_remove_the_friction_loops_substeps() {
     // period is still ≈ 2.5e-5 off for the joint PD (the breakaway from rest crosses the
     // tanh band in ≈ 60 µs, inside one period): the sub-steps are for resolving the sign
     // change, not for stability. With 8 sub-steps it converges like RK4.
-    let mut exp = by_name("feliu_joint_pd").expect("known experiment");
+    let mut exp = by_name("feliu_joint_pd").expect("shipped scenario");
     let reference = run(exp.as_mut(), REFERENCE_SUBSTEPS);
     exp.set_method(Method::ImexFriction);
     let one = run(exp.as_mut(), 1);

@@ -1,17 +1,24 @@
 //! The step path allocates nothing: a counting global allocator sees zero allocations over 10⁵
-//! integration steps of every model and over 10⁵ closed-loop steps (sensors, law update, plant
-//! sub-steps; no `Trace` recording) of every paper experiment in `flexarm::experiments`, in f64
-//! and f32, after setup — and sees the one allocation made on purpose.
+//! integration steps of every model (RK4, semi-implicit Euler, the IMEX step) and over 10⁵
+//! closed-loop steps (sensors, law update, plant sub-steps; no recording) of every shipped
+//! scenario (`flexarm::shipped`, the one definition of every paper experiment), its typed loop
+//! built by `flexarm::families::build` and handed to this file's [`Visit`], in f64 and f32,
+//! with its own integrator and with the IMEX step, after setup — and sees the one allocation
+//! made on purpose.
 
-use flexarm::ctrl::laws::deluca_siciliano::GravityCompensation;
-use flexarm::ctrl::ControlLaw;
+mod common;
+
+use flexarm::ctrl::{ClosedLoop, ControlLaw};
 use flexarm::dyn_core::friction::{Friction, JointFriction, WithFriction};
 use flexarm::dyn_core::models::elastic_joint::{SingleLinkElasticJoint, TwoLinkElasticJoint};
 use flexarm::dyn_core::models::flexible_link::{FlexibleArmParams, TwoLinkFlexibleArm};
 use flexarm::dyn_core::models::two_segment::TwoSegmentArm;
 use flexarm::dyn_core::nalgebra::{RealField, SVector};
 use flexarm::dyn_core::{integrate, Method, Plant, State};
-use flexarm::experiments::{self as ex, ClosedLoop};
+use flexarm::experiment::visit_shipped;
+use flexarm::families::{Experiment, Visit};
+use flexarm::sensors::SensorChannels;
+use flexarm::shipped;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::hint::black_box;
@@ -126,144 +133,100 @@ fn integrating_every_model_allocates_nothing() {
     }
 }
 
-/// Allocations over [`STEPS`] closed-loop steps of `lp` after setup (a diverged state would
-/// restart the loop; none of these experiments diverges, which the step count checks).
+/// Allocations and failed periods over [`STEPS`] closed-loop steps of `lp` after setup (a
+/// failed period restarts the loop from its start, and the restart is counted too).
 fn closed_loop_allocates<T, P, L, const N: usize, const U: usize>(
     mut lp: ClosedLoop<T, P, L, N, U>,
-) -> usize
+) -> (usize, usize)
 where
     T: RealField + Copy,
     P: Plant<T, N, U>,
     L: ControlLaw<T, U>,
 {
-    let mut ok = 0usize;
+    let mut failed = 0usize;
     let n = allocations_during(|| {
         for _ in 0..STEPS {
-            if lp.step().is_some() {
-                ok += 1;
-            } else {
+            if lp.step().is_err() {
+                failed += 1;
                 lp.reset();
             }
         }
         black_box(&lp.state);
     });
-    assert_eq!(ok, STEPS, "a closed loop diverged");
-    n
+    (n, failed)
+}
+
+/// Allocations and failed periods of a shipped experiment's loop over [`STEPS`] steps, with
+/// its own integrator or with `method` instead.
+struct Allocations {
+    method: Option<Method>,
+}
+
+impl<T: RealField + Copy> Visit<T> for Allocations {
+    type Output = (usize, usize);
+    fn visit<P, L, const N: usize, const U: usize, const Y: usize>(
+        self,
+        e: Experiment<T, P, L, N, U, Y>,
+    ) -> Self::Output
+    where
+        P: Plant<T, N, U> + 'static,
+        L: ControlLaw<T, U> + 'static,
+        L::Sensors: SensorChannels<T>,
+    {
+        let mut lp = e.closed_loop;
+        if let Some(m) = self.method {
+            lp.method = m;
+        }
+        closed_loop_allocates(lp)
+    }
+}
+
+fn allocations<T: RealField + Copy>(name: &str, method: Option<Method>) -> (usize, usize) {
+    visit_shipped::<T, _>(name, Allocations { method })
+        .unwrap_or_else(|e| panic!("shipped scenario {name}: {e}"))
 }
 
 #[test]
-fn every_closed_loop_experiment_allocates_nothing() {
-    use GravityCompensation::{Configuration, Constant};
-    let counts = [
-        (
-            "deluca_siciliano_pd f64",
-            closed_loop_allocates(ex::deluca_siciliano::<f64>(Constant)),
-        ),
-        (
-            "deluca_siciliano_pd f32",
-            closed_loop_allocates(ex::deluca_siciliano::<f32>(Constant)),
-        ),
-        (
-            "deluca_siciliano_eq30 f64",
-            closed_loop_allocates(ex::deluca_siciliano::<f64>(Configuration)),
-        ),
-        (
-            "deluca_siciliano_eq30 f32",
-            closed_loop_allocates(ex::deluca_siciliano::<f32>(Configuration)),
-        ),
-        (
-            "cheong_chung_youm f64",
-            closed_loop_allocates(ex::cheong_chung_youm::<f64>()),
-        ),
-        (
-            "cheong_chung_youm f32",
-            closed_loop_allocates(ex::cheong_chung_youm::<f32>()),
-        ),
-        (
-            "dlu_linear f64",
-            closed_loop_allocates(ex::dlu_linear::<f64>()),
-        ),
-        (
-            "dlu_linear f32",
-            closed_loop_allocates(ex::dlu_linear::<f32>()),
-        ),
-        (
-            "dlu_direct f64",
-            closed_loop_allocates(ex::dlu_direct::<f64>()),
-        ),
-        (
-            "dlu_direct f32",
-            closed_loop_allocates(ex::dlu_direct::<f32>()),
-        ),
-        (
-            "dlu_indirect f64",
-            closed_loop_allocates(ex::dlu_indirect::<f64>()),
-        ),
-        (
-            "dlu_indirect f32",
-            closed_loop_allocates(ex::dlu_indirect::<f32>()),
-        ),
-        (
-            "dlu_mixed f64",
-            closed_loop_allocates(ex::dlu_mixed::<f64>()),
-        ),
-        (
-            "dlu_mixed f32",
-            closed_loop_allocates(ex::dlu_mixed::<f32>()),
-        ),
-        (
-            "feliu_nested f64",
-            closed_loop_allocates(ex::feliu_nested::<f64>()),
-        ),
-        (
-            "feliu_nested f32",
-            closed_loop_allocates(ex::feliu_nested::<f32>()),
-        ),
-        (
-            "feliu_joint_pd f64",
-            closed_loop_allocates(ex::feliu_joint_pd::<f64>()),
-        ),
-        (
-            "feliu_joint_pd f32",
-            closed_loop_allocates(ex::feliu_joint_pd::<f32>()),
-        ),
-    ];
-    use ex::{SingleLinkLaw as Law, SingleLinkPlant as Plant};
-    let mut elastic = Vec::new();
-    for (name, law, plant) in [
-        ("spong_nominal", Law::Spong, Plant::Nominal),
-        ("spong_worst", Law::Spong, Plant::WorstCase),
-        ("robust_nominal", Law::Robust, Plant::Nominal),
-        ("robust_worst", Law::Robust, Plant::WorstCase),
-    ] {
-        elastic.push((
-            format!("{name} f64"),
-            closed_loop_allocates(ex::taghirad_khosravi_single::<f64>(law, plant, false)),
-        ));
-        elastic.push((
-            format!("{name} f32"),
-            closed_loop_allocates(ex::taghirad_khosravi_single::<f32>(law, plant, false)),
-        ));
+fn every_shipped_closed_loop_allocates_nothing() {
+    let mut checked = 0;
+    for name in shipped::names() {
+        for (scalar, (n, failed)) in [
+            ("f64", allocations::<f64>(name, None)),
+            ("f32", allocations::<f32>(name, None)),
+        ] {
+            println!("{name} {scalar}: {n} allocations, {failed} failed periods");
+            assert_eq!(
+                n, 0,
+                "{name} {scalar}: {n} allocations over {STEPS} closed-loop steps"
+            );
+            // A run-away loop's failed periods restart it: that path allocates nothing too.
+            if !common::RUN_AWAY.contains(&name) {
+                assert_eq!(failed, 0, "{name} {scalar}: the closed loop diverged");
+            }
+            checked += 1;
+        }
     }
-    elastic.push((
-        "tk_two_link f64".to_string(),
-        closed_loop_allocates(ex::taghirad_khosravi_two_link::<f64>(false)),
-    ));
-    elastic.push((
-        "tk_two_link f32".to_string(),
-        closed_loop_allocates(ex::taghirad_khosravi_two_link::<f32>(false)),
-    ));
-    let total = counts.len() + elastic.len();
-    for (name, n) in counts
-        .into_iter()
-        .map(|(name, n)| (name.to_string(), n))
-        .chain(elastic)
-    {
-        assert_eq!(
-            n, 0,
-            "{name}: {n} allocations over {STEPS} closed-loop steps"
-        );
+    // Every shipped scenario, in both scalars.
+    assert_eq!(checked, 2 * shipped::names().count());
+    assert!(checked >= 2 * 27, "{checked}");
+}
+
+#[test]
+fn every_shipped_closed_loop_allocates_nothing_with_the_imex_step() {
+    // The implicit-friction step in the loop: on the friction plants (the Feliu loops) the
+    // joint friction implicit, elsewhere its explicit part. Whether a loop stays finite with
+    // it is not the point here (1 ms steps of a stiff plant may not); that it allocates
+    // nothing, restarts included, is.
+    for name in shipped::names() {
+        for (scalar, (n, failed)) in [
+            ("f64", allocations::<f64>(name, Some(Method::ImexFriction))),
+            ("f32", allocations::<f32>(name, Some(Method::ImexFriction))),
+        ] {
+            println!("{name} {scalar}, IMEX: {n} allocations, {failed} failed periods");
+            assert_eq!(
+                n, 0,
+                "{name} {scalar}, IMEX: {n} allocations over {STEPS} closed-loop steps"
+            );
+        }
     }
-    // Every experiment by name is in the list above.
-    assert_eq!(total, 2 * ex::NAMES.len());
 }
