@@ -30,6 +30,10 @@ use flexarm::dyn_core::models::elastic_joint::{
 };
 use flexarm::dyn_core::nalgebra::{SVector, Vector1, Vector2};
 use flexarm::dyn_core::{Method, Plant, State};
+use flexarm::families::{build, Experiment, Visit};
+use flexarm::sensors::SensorChannels;
+use flexarm::setup::Setup;
+use flexarm::shipped;
 
 const PERIOD_S: f64 = 1e-3;
 const SUBSTEPS: usize = 1;
@@ -524,6 +528,7 @@ fn bad_gains_and_periods_are_rejected_with_the_field_name() {
 /// The corrective term as printed in §6.1 and eq. 66, `u₁ = Ḧ₀` (so `ε u₁ = Ḧ₀/k`), instead of
 /// eq. 41's `u₁ = B₂⁻¹ Ḧ₀ = −J Ḧ₀`: rebuilt from the faithful law's terms
 /// (`Ḧ₀/k = −corrective/J`), everything else unchanged.
+#[derive(Clone)]
 struct PrintedCorrective(SingleLaw);
 
 impl ControlLaw<f64, 1> for PrintedCorrective {
@@ -575,8 +580,11 @@ fn single_link_printed_corrective_sign_degrades_the_robust_law() {
 #[test]
 fn single_link_manifold_with_the_printed_gravity_coefficient() {
     // §6.1 prints H₀ = −4.9 sin q − u₀/2, i.e. M g L J/(I+J) = 4.9: Table 1's nominal values
-    // give 9.8 (eq. 65); 4.9 is what L = 0.5 (reading "2L = 1") gives. Diagnostic only: the
-    // robust law with a controller model of L = 0.5 on the worst-case plant.
+    // give 9.8 (eq. 65); 4.9 is what L = 0.5 (reading "2L = 1") gives. The robust law with a
+    // controller model of L = 0.5 on the worst-case plant: the printed coefficient does not
+    // explain the paper's robust figures (∞-norm 0.447) — it tracks worse than with Table 1's
+    // model in both readings of K_vf (measured: 2ₜ 7.56 vs 6.35 and ≥3 s 3.16 vs 2.92 rad on
+    // dη/dt; 1.21 vs 1.06 and 0.53 vs 0.45 rad on dη/dτ), and stays above twice 0.447.
     let half = ControllerModel::new(
         PendulumLink::new(2.0, 0.5, 1.5, 9.8).unwrap(),
         Vector1::new(1.5),
@@ -605,11 +613,15 @@ fn single_link_manifold_with_the_printed_gravity_coefficient() {
         );
         let u0 = out.terms.rigid[0];
         common::assert_close("H0", out.terms.manifold[0], -4.9 - 0.5 * u0, 1e-12, 1.0);
-        let n = single_norms(
-            &run_single(&SingleLinkElasticJoint::worst_case(), &law, 10.0),
-            8.0,
+        let worst = SingleLinkElasticJoint::worst_case();
+        let n = single_norms(&run_single(&worst, &law, 10.0), 8.0);
+        let table1 = single_norms(&run_single(&worst, &robust(8.0, stretched), 10.0), 8.0);
+        eprintln!(
+            "robust, controller L = 0.5, worst case, stretched = {stretched}: {n:?}\n  Table 1 model: {table1:?}"
         );
-        eprintln!("robust, controller L = 0.5, worst case, stretched = {stretched}: {n:?}");
+        assert!(n.two_time > table1.two_time, "{n:?} vs {table1:?}");
+        assert!(n.inf_after > table1.inf_after, "{n:?} vs {table1:?}");
+        assert!(n.inf > 2.0 * 0.447, "{n:?}");
     }
 }
 
@@ -646,7 +658,7 @@ fn composite2(stretched: bool) -> CompositeParts<f64, 2> {
     CompositeParts::composite(fast(1.0, 1.0, stretched))
 }
 
-fn run_two<P: Plant<f64, 4, 2>>(
+fn run_two<P: Plant<f64, 4, 2> + Clone>(
     plant: &P,
     law: &TwoLaw,
     duration_s: f64,
@@ -661,7 +673,11 @@ fn run_two<P: Plant<f64, 4, 2>>(
 }
 
 fn two_norms(trace: &Trace<f64, 4, 2, CompositeTerms<f64, 2>>) -> Norms {
-    norms(trace, &ExponentialReference::<f64, 2>::taghirad_khosravi_two_link(), 3.0)
+    norms(
+        trace,
+        &ExponentialReference::<f64, 2>::taghirad_khosravi_two_link(),
+        3.0,
+    )
 }
 
 fn saturated_samples(trace: &Trace<f64, 4, 2, CompositeTerms<f64, 2>>) -> usize {
@@ -824,46 +840,137 @@ fn the_laws_run_in_f32() {
     );
 }
 
-#[test]
-fn experiments_module_builds_the_same_loops() {
-    // `flexarm::experiments` (benches, jitter, zero allocation, instruction counts) steps the
-    // same plants and laws as this file's runs: 1 s of each, bit-identical states.
-    use flexarm::experiments::{self as ex, SingleLinkLaw, SingleLinkPlant};
-    let steps = 1000;
-    for stretched in [false, true] {
-        for (law, plant) in [
-            (SingleLinkLaw::Spong, SingleLinkPlant::Nominal),
-            (SingleLinkLaw::Spong, SingleLinkPlant::WorstCase),
-            (SingleLinkLaw::Robust, SingleLinkPlant::Nominal),
-            (SingleLinkLaw::Robust, SingleLinkPlant::WorstCase),
-        ] {
-            let (reference, model) = match plant {
-                SingleLinkPlant::Nominal => (SingleLinkElasticJoint::nominal(), "nominal"),
-                SingleLinkPlant::WorstCase => (SingleLinkElasticJoint::worst_case(), "worst"),
-            };
-            let test_law = match law {
-                SingleLinkLaw::Spong => spong(8.0, stretched),
-                SingleLinkLaw::Robust => robust(8.0, stretched),
-            };
-            let trace = run_single(&reference, &test_law, 1.0);
-            let mut lp = ex::taghirad_khosravi_single::<f64>(law, plant, stretched);
-            for _ in 0..steps {
-                lp.step().unwrap();
+/// A shipped scenario's loop, built by `flexarm::families::build`, stepped over its whole
+/// duration: the state (q, q̇) at every sample and the torque applied from it, as f64, and
+/// whether a period failed (recorded as [`run`] records: a sample whose torque is not finite
+/// is left out, one whose integration fails is kept and ends the run).
+struct StepByStep {
+    periods: usize,
+}
+
+/// States and torques at the samples, and whether the run ended on a failed period.
+type Steps = (Vec<Vec<f64>>, Vec<Vec<f64>>, bool);
+
+impl Visit<f64> for StepByStep {
+    type Output = Steps;
+    fn visit<P, L, const N: usize, const U: usize, const Y: usize>(
+        self,
+        e: Experiment<f64, P, L, N, U, Y>,
+    ) -> Self::Output
+    where
+        P: Plant<f64, N, U> + 'static,
+        L: ControlLaw<f64, U> + 'static,
+        L::Sensors: SensorChannels<f64>,
+    {
+        let mut lp = e.closed_loop;
+        let (mut states, mut torques) = (Vec::new(), Vec::new());
+        for _ in 0..self.periods {
+            // `ClosedLoop::step`'s two halves, to record the torque of a failing period too.
+            let sensors = lp.sensors();
+            let out = lp.control(&sensors);
+            if !out.torque.iter().all(|u| u.is_finite()) {
+                return (states, torques, true);
             }
-            assert_eq!(
-                lp.state, trace.final_state,
-                "{law:?} {model} stretched = {stretched}"
+            states.push(
+                lp.state
+                    .q
+                    .iter()
+                    .chain(lp.state.qd.iter())
+                    .copied()
+                    .collect(),
+            );
+            torques.push(out.torque.iter().copied().collect());
+            if lp.advance(&out.torque).is_err() {
+                return (states, torques, true);
+            }
+        }
+        (states, torques, false)
+    }
+}
+
+/// Asserts the shipped scenario `name`, built by `flexarm::families::build`, steps bit for bit
+/// as this file's `trace` of a run over the scenario's duration: the same state at every
+/// sample, the same torque applied from it, the same failed period if any.
+fn assert_same_steps<const N: usize, const L: usize, Tm>(name: &str, trace: &Trace<f64, N, L, Tm>) {
+    let scenario = shipped::scenario(name).unwrap();
+    let setup = Setup::new(&scenario).unwrap();
+    assert_eq!(setup.period_s, PERIOD_S, "{name}");
+    assert_eq!(setup.substeps, SUBSTEPS, "{name}");
+    assert_eq!(setup.method, Method::Rk4, "{name}");
+    let periods = setup.periods;
+    let (states, torques, failed) =
+        build::<f64, _>(&scenario, &setup, StepByStep { periods }).unwrap();
+    if trace.diverged_at.is_none() {
+        assert_eq!(
+            trace.t.len(),
+            periods,
+            "{name}: this file's run is not the scenario's"
+        );
+    }
+    assert_eq!(failed, trace.diverged_at.is_some(), "{name}: failed period");
+    assert_eq!(states.len(), trace.t.len(), "{name}: samples");
+    for (k, (s, u)) in trace.state.iter().zip(&trace.torque).enumerate() {
+        let mine: Vec<f64> = s.q.iter().chain(s.qd.iter()).copied().collect();
+        assert_eq!(states[k], mine, "{name}: state at sample {k}");
+        let mine: Vec<f64> = u.iter().copied().collect();
+        assert_eq!(torques[k], mine, "{name}: torque at sample {k}");
+    }
+}
+
+#[test]
+fn shipped_scenarios_build_the_same_loops() {
+    // The shipped scenarios — what `simulate`, the benches, the allocation test and the
+    // instruction counts run — are this file's experiments: each built by
+    // `flexarm::families::build` steps bit for bit as the plant and law built here by hand,
+    // over the scenario's whole duration (10 s, or up to the period the run fails at).
+    let nominal = SingleLinkElasticJoint::<f64>::nominal();
+    let worst = SingleLinkElasticJoint::<f64>::worst_case();
+    for (omega, tag) in [(8.0, ""), (20.0, "_20_rad_s")] {
+        for (stretched, reading) in [(false, "real_time"), (true, "stretched_time")] {
+            let spong_name = format!("taghirad_khosravi_spong_worst_case{tag}_{reading}");
+            let robust_name = format!("taghirad_khosravi_robust_worst_case{tag}_{reading}");
+            assert_same_steps(
+                &spong_name,
+                &run_single(&worst, &spong(omega, stretched), 10.0),
+            );
+            assert_same_steps(
+                &robust_name,
+                &run_single(&worst, &robust(omega, stretched), 10.0),
             );
         }
-        let trace = run_two(
-            &TwoLinkElasticJoint::paper(),
-            &two_law(composite2(stretched), Some(TWO_LINK_TORQUE_LIMIT_NM)),
-            1.0,
-        );
-        let mut lp = ex::taghirad_khosravi_two_link::<f64>(stretched);
-        for _ in 0..steps {
-            lp.step().unwrap();
-        }
-        assert_eq!(lp.state, trace.final_state, "two-link {stretched}");
     }
+    assert_same_steps(
+        "taghirad_khosravi_spong_nominal",
+        &run_single(&nominal, &spong(8.0, false), 10.0),
+    );
+    assert_same_steps(
+        "taghirad_khosravi_rigid_computed_torque",
+        &run_single(
+            &nominal,
+            &single_law(spong_rigid(), CompositeParts::rigid_only(), 8.0),
+            10.0,
+        ),
+    );
+    assert_same_steps(
+        "taghirad_khosravi_rigid_pid",
+        &run_single(
+            &nominal,
+            &single_law(robust_rigid(), CompositeParts::rigid_only(), 8.0),
+            10.0,
+        ),
+    );
+    let two = TwoLinkElasticJoint::<f64>::paper();
+    assert_same_steps(
+        "taghirad_khosravi_two_link_composite",
+        &run_two(
+            &two,
+            &two_law(composite2(false), Some(TWO_LINK_TORQUE_LIMIT_NM)),
+            10.0,
+        ),
+    );
+    // Fig. 9, unlimited: the fast dynamics diverge, at the same period.
+    assert_same_steps(
+        "taghirad_khosravi_two_link_rigid",
+        &run_two(&two, &two_law(CompositeParts::rigid_only(), None), 10.0),
+    );
 }
