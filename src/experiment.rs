@@ -48,11 +48,13 @@ pub fn random_state<T: RealField + Copy, const N: usize>(
     s
 }
 
-impl<T, P, L, const N: usize, const U: usize> Steppable for ClosedLoop<T, P, L, N, U>
+impl<T, P, L, S, D, const N: usize, const U: usize> Steppable for ClosedLoop<T, P, L, N, U, S, D>
 where
     T: RealField + Copy,
     P: Plant<T, N, U>,
     L: ControlLaw<T, U>,
+    S: Fn(&P, &State<T, N>) -> L::Sensors,
+    D: flex_dyn::TimeInput<T, U>,
 {
     fn step(&mut self) -> bool {
         ClosedLoop::step(self).is_ok()

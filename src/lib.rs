@@ -25,6 +25,7 @@ pub mod api;
 pub mod closed_loop;
 pub mod experiment;
 pub mod families;
+pub mod inputs;
 pub mod metrics;
 mod record;
 pub mod reference;

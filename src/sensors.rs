@@ -20,6 +20,14 @@ pub trait SensorChannels<T> {
     fn channel_mut(&mut self, i: usize) -> &mut [T];
 }
 
+/// An open-loop run reads no sensors.
+impl<T> SensorChannels<T> for () {
+    const CHANNELS: &'static [&'static str] = &[];
+    fn channel_mut(&mut self, _i: usize) -> &mut [T] {
+        &mut []
+    }
+}
+
 impl<T: RealField + Copy, const L: usize, const M: usize> SensorChannels<T>
     for JointSensors<T, L, M>
 {

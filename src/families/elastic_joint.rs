@@ -14,7 +14,6 @@ use flex_ctrl::laws::elastic_joint_composite::{
     CompositeParts, ControllerModel, ElasticJointComposite, FastGains, JointSensors, RigidLaw,
     PERIOD_FIELD,
 };
-use flex_ctrl::ClosedLoop;
 use flex_dyn::models::elastic_joint::{
     ElasticJointRobot, JointParams, PendulumLink, PlanarLinkParams, PlanarTwoLink, RigidLinks,
     SingleLinkElasticJoint, TwoLinkElasticJoint,
@@ -336,6 +335,18 @@ pub(super) fn build_single_link<T: RealField + Copy, V: Visit<T>>(
     v: V,
 ) -> Result<V::Output, ScenarioError> {
     let plant = single_link::<T>(spec, "plant")?;
+    if let ControllerSpec::OpenLoop(o) = &s.controller.law {
+        type P<T> = ElasticJointRobot<T, PendulumLink<T>, 1, 2>;
+        return super::open_loop::<T, P<T>, V, 2, 1, 1>(
+            s,
+            setup,
+            o,
+            plant,
+            link_angles::<T, P<T>, 1, 2>,
+            names(&["link1", "motor1"]),
+            v,
+        );
+    }
     let model = match &s.controller.model {
         None => plant,
         Some(PlantSpec::SingleLinkElasticJoint(m)) => single_link::<T>(m, "controller.model")?,
@@ -352,6 +363,18 @@ pub(super) fn build_two_link<T: RealField + Copy, V: Visit<T>>(
     v: V,
 ) -> Result<V::Output, ScenarioError> {
     let plant = two_link::<T>(spec, "plant")?;
+    if let ControllerSpec::OpenLoop(o) = &s.controller.law {
+        type P<T> = ElasticJointRobot<T, PlanarTwoLink<T>, 2, 4>;
+        return super::open_loop::<T, P<T>, V, 4, 2, 2>(
+            s,
+            setup,
+            o,
+            plant,
+            link_angles::<T, P<T>, 2, 4>,
+            names(&["link1", "link2", "motor1", "motor2"]),
+            v,
+        );
+    }
     let model = match &s.controller.model {
         None => plant,
         Some(PlantSpec::TwoLinkElasticJoint(m)) => two_link::<T>(m, "controller.model")?,
@@ -365,6 +388,10 @@ pub(super) fn build_two_link<T: RealField + Copy, V: Visit<T>>(
         &["link1", "link2", "motor1", "motor2"],
         v,
     )
+}
+
+fn names(n: &[&str]) -> Vec<String> {
+    n.iter().map(|x| x.to_string()).collect()
 }
 
 fn sense<T: RealField + Copy, P, const L: usize, const N: usize>(
@@ -482,15 +509,14 @@ where
     )
     .map_err(law_error)?;
     Ok(v.visit(Experiment {
-        closed_loop: ClosedLoop::new(
+        closed_loop: super::closed_loop(
+            s,
+            setup,
             plant,
             law,
             sense::<T, ElasticJointRobot<T, R, L, N>, L, N>,
             x0,
-            c(setup.period_s),
-            setup.substeps,
-            setup.method,
-        ),
+        )?,
         output: link_angles::<T, ElasticJointRobot<T, R, L, N>, L, N>,
         reference,
         coordinate_names: names.iter().map(|n| n.to_string()).collect(),

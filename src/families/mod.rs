@@ -8,14 +8,20 @@ pub mod elastic_joint;
 pub mod flexible_arm;
 pub mod two_segment;
 
-use crate::reference::Reference;
+use crate::inputs::InputSignal;
+use crate::reference::{self, Reference};
 use crate::scenario::{PlantSpec, Scenario};
 use crate::sensors::SensorChannels;
-use crate::setup::Setup;
+use crate::setup::{c, start, Setup};
 use crate::ScenarioError;
+use flex_ctrl::laws::open_loop::OpenLoop;
 use flex_ctrl::{ClosedLoop, ControlLaw};
 use flex_dyn::nalgebra::{RealField, SVector};
 use flex_dyn::{Plant, State};
+
+/// How the loop reads the law's sensors from the plant state.
+pub type Sense<T, P, L, const N: usize, const U: usize> =
+    flex_ctrl::closed_loop::Sense<T, P, <L as ControlLaw<T, U>>::Sensors, N>;
 
 /// A scenario's experiment, typed: the closed loop, what it controls and what it tracks.
 pub struct Experiment<T, P, L, const N: usize, const U: usize, const Y: usize>
@@ -24,8 +30,9 @@ where
     P: Plant<T, N, U>,
     L: ControlLaw<T, U>,
 {
-    /// The closed loop at its start state.
-    pub closed_loop: ClosedLoop<T, P, L, N, U>,
+    /// The closed loop at its start state, with the scenario's time input (open-loop signals,
+    /// disturbance).
+    pub closed_loop: ClosedLoop<T, P, L, N, U, Sense<T, P, L, N, U>, InputSignal<T, U>>,
     /// The controlled output (`SimResult::tip`) from the plant and its state.
     pub output: fn(&P, &State<T, N>) -> SVector<T, Y>,
     /// What the output tracks.
@@ -67,4 +74,76 @@ pub fn build<T: RealField + Copy, V: Visit<T>>(
         }
         PlantSpec::TwoLinkElasticJoint(p) => elastic_joint::build_two_link(s, setup, p, visitor),
     }
+}
+
+/// The scenario's closed loop of `plant` and `law` from `start`: its timing, and its
+/// disturbance as the time input.
+pub(crate) fn closed_loop<T, P, L, const N: usize, const U: usize>(
+    s: &Scenario,
+    setup: &Setup,
+    plant: P,
+    law: L,
+    sense: Sense<T, P, L, N, U>,
+    start: State<T, N>,
+) -> Result<ClosedLoop<T, P, L, N, U, Sense<T, P, L, N, U>, InputSignal<T, U>>, ScenarioError>
+where
+    T: RealField + Copy,
+    P: Plant<T, N, U>,
+    L: ControlLaw<T, U>,
+{
+    let input = crate::inputs::build::<T, U>(None, s.disturbance.as_ref())?;
+    Ok(ClosedLoop::new(
+        plant,
+        law,
+        sense,
+        start,
+        c(setup.period_s),
+        setup.substeps,
+        setup.method,
+    )
+    .with_input(input))
+}
+
+fn no_sensors<T: RealField + Copy, P, const N: usize>(_plant: &P, _s: &State<T, N>) {}
+
+/// `controller.kind = "open_loop"` on any plant: no law (a zero command), the torque is the
+/// scenario's signals (plus its disturbance), evaluated at the integrator's stage times. The
+/// output is the family's (`output`); the reference is optional (zero when absent).
+pub(crate) fn open_loop<T, P, V, const N: usize, const U: usize, const Y: usize>(
+    s: &Scenario,
+    setup: &Setup,
+    spec: &crate::inputs::OpenLoopSpec,
+    plant: P,
+    output: fn(&P, &State<T, N>) -> SVector<T, Y>,
+    coordinate_names: Vec<String>,
+    v: V,
+) -> Result<V::Output, ScenarioError>
+where
+    T: RealField + Copy,
+    P: Plant<T, N, U> + 'static,
+    V: Visit<T>,
+{
+    let x0 = start::<T, N>(s)?;
+    let reference = match &s.reference {
+        Some(r) => reference::build(r, output(&plant, &x0))?,
+        None => Reference::SetPoint(SVector::zeros()),
+    };
+    let input = crate::inputs::build::<T, U>(Some(spec), s.disturbance.as_ref())?;
+    let sense: Sense<T, P, OpenLoop<U>, N, U> = no_sensors::<T, P, N>;
+    Ok(v.visit(Experiment {
+        closed_loop: ClosedLoop::new(
+            plant,
+            OpenLoop::<U>,
+            sense,
+            x0,
+            c(setup.period_s),
+            setup.substeps,
+            setup.method,
+        )
+        .with_input(input),
+        output,
+        reference,
+        coordinate_names,
+        law_kind: "open_loop",
+    }))
 }

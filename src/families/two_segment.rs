@@ -12,7 +12,6 @@ use flex_ctrl::laws::output_regulation::{
     ArmSensors, DirectRegulator, IndirectRegulator, InversionLaw, LinearRegulator, MixedRegulator,
     Poles, ReferenceDeformation, RegulatorModel, GRAVITY_FIELD,
 };
-use flex_ctrl::ClosedLoop;
 use flex_dyn::models::two_segment::{TwoSegmentArm, TwoSegmentParams};
 use flex_dyn::nalgebra::{RealField, SVector};
 use flex_dyn::{ParamError, State};
@@ -162,6 +161,10 @@ pub(super) fn build<T: RealField + Copy, V: Visit<T>>(
     v: V,
 ) -> Result<V::Output, ScenarioError> {
     let plant = arm::<T>(spec, "plant")?;
+    let names = vec!["theta".to_string(), "delta".to_string()];
+    if let ControllerSpec::OpenLoop(o) = &s.controller.law {
+        return super::open_loop::<T, _, V, 2, 1, 1>(s, setup, o, plant, output::<T>, names, v);
+    }
     let (model, model_path) = match &s.controller.model {
         None => (plant, "plant"),
         Some(PlantSpec::TwoSegment(m)) => (arm::<T>(m, "controller.model")?, "controller.model"),
@@ -194,19 +197,10 @@ pub(super) fn build<T: RealField + Copy, V: Visit<T>>(
             .map(|m| ReferenceDeformation::first_order(&m)),
     };
     let kind = s.controller.law.kind();
-    let names = vec!["theta".to_string(), "delta".to_string()];
     macro_rules! run {
         ($law:expr) => {
             Ok(v.visit(Experiment {
-                closed_loop: ClosedLoop::new(
-                    plant,
-                    $law,
-                    sense::<T>,
-                    x0,
-                    c(setup.period_s),
-                    setup.substeps,
-                    setup.method,
-                ),
+                closed_loop: super::closed_loop(s, setup, plant, $law, sense::<T>, x0)?,
                 output: output::<T>,
                 reference,
                 coordinate_names: names,

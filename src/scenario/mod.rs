@@ -99,6 +99,7 @@ impl Scenario {
             actuator: rest.actuator,
             sensors: rest.sensors,
             metrics: rest.metrics,
+            disturbance: rest.disturbance,
             validation: rest.validation,
         })
     }
@@ -264,6 +265,7 @@ pub const CONTROLLER_KINDS: &[&str] = &[
     "elastic_joint_rigid",
     "spong_composite",
     "robust_composite",
+    "open_loop",
 ];
 /// Reference kinds.
 pub const REFERENCE_KINDS: &[&str] = &[
@@ -324,6 +326,7 @@ fn parse_controller(value: Value, plant_kind: &str) -> Result<ControllerSection,
         "elastic_joint_rigid" => ControllerSpec::ElasticJointRigid(typed(v, path)?),
         "spong_composite" => ControllerSpec::SpongComposite(typed(v, path)?),
         "robust_composite" => ControllerSpec::RobustComposite(typed(v, path)?),
+        "open_loop" => ControllerSpec::OpenLoop(typed(v, path)?),
         other => return Err(unknown_kind(path, other, CONTROLLER_KINDS)),
     };
     Ok(ControllerSection { law, model })

@@ -22,6 +22,7 @@ pub use crate::families::flexible_arm::{
 pub use crate::families::two_segment::{
     DeformationOrder, InversionSpec, RegulatorSpec, TwoSegmentSpec,
 };
+pub use crate::inputs::{ChirpSpacing, DisturbanceSpec, OpenLoopSpec, SignalSpec};
 
 /// One simulation: plant, controller, reference, timing, sensors. See `docs/scenarios.md`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -61,6 +62,9 @@ pub struct Scenario {
     /// Metric options.
     #[serde(default)]
     pub metrics: MetricsSpec,
+    /// A torque added on top of the law's, as known functions of time (robustness runs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub disturbance: Option<DisturbanceSpec>,
     /// The paper checks of this experiment (quantity, the paper's value, tolerance), read by
     /// `python -m flexarm validate`; the runner does not look inside.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -93,6 +97,8 @@ pub(crate) struct TopLevel {
     pub sensors: Option<SensorSpec>,
     #[serde(default)]
     pub metrics: MetricsSpec,
+    #[serde(default)]
+    pub disturbance: Option<DisturbanceSpec>,
     #[serde(default)]
     pub validation: Option<serde_json::Value>,
 }
@@ -226,6 +232,8 @@ pub enum ControllerSpec {
     SpongComposite(SpongCompositeSpec),
     /// The robust composite law: PID u₀ + ε u₁ + u_f (seed 004 eq. 25, 37, 41–43).
     RobustComposite(RobustCompositeSpec),
+    /// No feedback: the torque is the `signals`, one per actuator.
+    OpenLoop(OpenLoopSpec),
 }
 
 impl ControllerSpec {
@@ -244,6 +252,7 @@ impl ControllerSpec {
             Self::ElasticJointRigid(_) => "elastic_joint_rigid",
             Self::SpongComposite(_) => "spong_composite",
             Self::RobustComposite(_) => "robust_composite",
+            Self::OpenLoop(_) => "open_loop",
         }
     }
 }

@@ -46,7 +46,7 @@
 
 use crate::{ControlLaw, Output};
 use flex_dyn::nalgebra::{RealField, SVector};
-use flex_dyn::{integrate, Method, Plant, State};
+use flex_dyn::{integrate_driven, Method, NoInput, Plant, State, TimeInput};
 
 /// What the law's sensors read, from the plant and its state (the plant gives the sensor
 /// models that need kinematics, e.g. the tip position).
@@ -67,6 +67,10 @@ pub enum StepError {
 /// default). A caller that measures on its own (a recorder with time-dependent sensors, a
 /// hardware-in-the-loop driver) builds the loop with `S = ()` and calls
 /// [`control`](Self::control) and [`advance`](Self::advance) itself.
+///
+/// `D` is a torque added to the law's over every period as a known function of time (an
+/// open-loop test signal, a disturbance: [`TimeInput`], evaluated at the integrator's stage
+/// times); [`NoInput`] by default, which integrates with the law's torque held, nothing else.
 pub struct ClosedLoop<
     T,
     P,
@@ -74,6 +78,7 @@ pub struct ClosedLoop<
     const N: usize,
     const U: usize,
     S = Sense<T, P, <L as ControlLaw<T, U>>::Sensors, N>,
+    D = NoInput,
 > where
     T: RealField + Copy,
     P: Plant<T, N, U>,
@@ -95,17 +100,19 @@ pub struct ClosedLoop<
     pub substeps: usize,
     /// Integration method.
     pub method: Method,
+    /// The time input added to the law's torque.
+    pub input: D,
     sense: S,
     k: u64,
 }
 
-impl<T, P, L, S, const N: usize, const U: usize> ClosedLoop<T, P, L, N, U, S>
+impl<T, P, L, S, const N: usize, const U: usize> ClosedLoop<T, P, L, N, U, S, NoInput>
 where
     T: RealField + Copy,
     P: Plant<T, N, U>,
     L: ControlLaw<T, U>,
 {
-    /// A loop at `start`, law state reset, at sample 0 (t = 0).
+    /// A loop at `start`, law state reset, at sample 0 (t = 0), with no time input.
     pub fn new(
         plant: P,
         law: L,
@@ -125,11 +132,37 @@ where
             period_s,
             substeps,
             method,
+            input: NoInput,
             sense,
             k: 0,
         }
     }
 
+    /// The same loop with `input` added to the law's torque at every stage time.
+    pub fn with_input<D: TimeInput<T, U>>(self, input: D) -> ClosedLoop<T, P, L, N, U, S, D> {
+        ClosedLoop {
+            plant: self.plant,
+            law: self.law,
+            ctrl: self.ctrl,
+            state: self.state,
+            start: self.start,
+            period_s: self.period_s,
+            substeps: self.substeps,
+            method: self.method,
+            input,
+            sense: self.sense,
+            k: self.k,
+        }
+    }
+}
+
+impl<T, P, L, S, D, const N: usize, const U: usize> ClosedLoop<T, P, L, N, U, S, D>
+where
+    T: RealField + Copy,
+    P: Plant<T, N, U>,
+    L: ControlLaw<T, U>,
+    D: TimeInput<T, U>,
+{
     /// Index of the next control sample (periods completed since the start or reset).
     pub fn sample_index(&self) -> u64 {
         self.k
@@ -149,17 +182,20 @@ where
         self.law.update(&mut self.ctrl, t, sensors)
     }
 
-    /// The plant half: integrates one control period with `torque` held, then moves to the
-    /// next sample. On an error the plant state and the sample index are left unchanged.
+    /// The plant half: integrates one control period with `torque` held (plus the time
+    /// input at the stage times), then moves to the next sample. On an error the plant state
+    /// and the sample index are left unchanged.
     pub fn advance(&mut self, torque: &SVector<T, U>) -> Result<(), StepError> {
         if !torque.iter().all(|u| u.is_finite()) {
             return Err(StepError::TorqueNotFinite);
         }
-        match integrate(
+        match integrate_driven(
             &self.plant,
             self.method,
             &self.state,
             torque,
+            &self.input,
+            self.time_s(),
             self.period_s,
             self.substeps,
         ) {
@@ -183,14 +219,25 @@ where
         self.law.reset(&mut self.ctrl);
         self.k = 0;
     }
+
+    /// The torque applied at the current sample time for a law command `torque`: the command
+    /// plus the time input there.
+    pub fn applied(&self, torque: &SVector<T, U>) -> SVector<T, U> {
+        if self.input.active() {
+            torque + self.input.at(self.time_s())
+        } else {
+            *torque
+        }
+    }
 }
 
-impl<T, P, L, S, const N: usize, const U: usize> ClosedLoop<T, P, L, N, U, S>
+impl<T, P, L, S, D, const N: usize, const U: usize> ClosedLoop<T, P, L, N, U, S, D>
 where
     T: RealField + Copy,
     P: Plant<T, N, U>,
     L: ControlLaw<T, U>,
     S: Fn(&P, &State<T, N>) -> L::Sensors,
+    D: TimeInput<T, U>,
 {
     /// What the law's sensors read now (noise-free).
     pub fn sensors(&self) -> L::Sensors {

@@ -12,6 +12,7 @@
 pub mod closed_loop;
 pub mod law;
 pub mod laws;
+pub mod signal;
 pub mod trajectory;
 mod validate;
 

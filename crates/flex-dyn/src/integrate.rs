@@ -28,12 +28,13 @@ pub enum Method {
 // call.
 
 /// One classical RK4 sub-step. The operations and their order are those of the textbook
-/// tableau (`x + (k₁ + 2k₂ + 2k₃ + k₄) h/6`), written out per stage.
+/// tableau (`x + (k₁ + 2k₂ + 2k₃ + k₄) h/6`), written out per stage; the input at the stage
+/// times t, t + h/2 (stages 2 and 3) and t + h.
 #[inline(always)]
 fn rk4_substep<T, P, const N: usize, const U: usize>(
     plant: &P,
     s: &State<T, N>,
-    u: &SVector<T, U>,
+    [u1, u2, u4]: [&SVector<T, U>; 3],
     h: T,
     half: T,
     sixth: T,
@@ -42,17 +43,17 @@ where
     T: RealField + Copy,
     P: Plant<T, N, U> + ?Sized,
 {
-    let a1 = plant.forward_dynamics(&s.q, &s.qd, u)?;
+    let a1 = plant.forward_dynamics(&s.q, &s.qd, u1)?;
     let v1 = s.qd;
     let q2 = s.q + v1 * half;
     let v2 = s.qd + a1 * half;
-    let a2 = plant.forward_dynamics(&q2, &v2, u)?;
+    let a2 = plant.forward_dynamics(&q2, &v2, u2)?;
     let q3 = s.q + v2 * half;
     let v3 = s.qd + a2 * half;
-    let a3 = plant.forward_dynamics(&q3, &v3, u)?;
+    let a3 = plant.forward_dynamics(&q3, &v3, u2)?;
     let q4 = s.q + v3 * h;
     let v4 = s.qd + a3 * h;
-    let a4 = plant.forward_dynamics(&q4, &v4, u)?;
+    let a4 = plant.forward_dynamics(&q4, &v4, u4)?;
 
     // `2k` as `k + k`: the same value as `2·k` (exact in binary floating point), one addition.
     Ok(State {
@@ -110,7 +111,7 @@ where
             let half = h * nalgebra::convert::<f64, T>(0.5);
             let sixth = h / nalgebra::convert::<f64, T>(6.0);
             for _ in 0..n {
-                s = rk4_substep(plant, &s, u, h, half, sixth)?;
+                s = rk4_substep(plant, &s, [u, u, u], h, half, sixth)?;
             }
         }
         Method::SemiImplicitEuler => {
@@ -120,7 +121,89 @@ where
         }
         Method::ImexFriction => {
             for _ in 0..n {
-                s = imex::imex_substep(plant, &s, u, h)?;
+                s = imex::imex_substep(plant, &s, |_| *u, h)?;
+            }
+        }
+    }
+    Ok(s)
+}
+
+/// A torque that is a known function of time — an open-loop test signal, a disturbance — which
+/// the integrator evaluates at its own stage times instead of holding it over the step.
+///
+/// `at` must do bounded, constant work (it runs on the step path, once per stage).
+pub trait TimeInput<T: RealField + Copy, const U: usize> {
+    /// False for an input that is zero at all times ([`NoInput`], an absent disturbance): the
+    /// integrator then takes the held-input path, bit for bit the same as [`integrate`].
+    fn active(&self) -> bool {
+        true
+    }
+    /// The torque at time `t` (s).
+    fn at(&self, t: T) -> SVector<T, U>;
+}
+
+/// No time-varying input.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct NoInput;
+
+impl<T: RealField + Copy, const U: usize> TimeInput<T, U> for NoInput {
+    fn active(&self) -> bool {
+        false
+    }
+    fn at(&self, _t: T) -> SVector<T, U> {
+        SVector::zeros()
+    }
+}
+
+/// [`integrate`] with the torque `held + input(τ)`: `held` constant over `dt` (a law's
+/// command under zero-order hold), `input` evaluated at every stage time τ (RK4: t, t + h/2,
+/// t + h of each sub-step; semi-implicit Euler: t; the IMEX step: its six nodes). `t0` is the
+/// time at the start of `dt`. Same fixed work as [`integrate`] plus the stage evaluations of
+/// `input`.
+#[allow(clippy::too_many_arguments)] // the arguments of `integrate` plus the input and its clock
+pub fn integrate_driven<T, P, I, const N: usize, const U: usize>(
+    plant: &P,
+    method: Method,
+    state: &State<T, N>,
+    held: &SVector<T, U>,
+    input: &I,
+    t0: T,
+    dt: T,
+    substeps: usize,
+) -> Result<State<T, N>, DynamicsError>
+where
+    T: RealField + Copy,
+    P: Plant<T, N, U> + ?Sized,
+    I: TimeInput<T, U> + ?Sized,
+{
+    if !input.active() {
+        return integrate(plant, method, state, held, dt, substeps);
+    }
+    let n = substeps.max(1);
+    let h = dt / nalgebra::convert::<f64, T>(n as f64);
+    let at = |t: T| held + input.at(t);
+    let mut s = *state;
+    match method {
+        Method::Rk4 => {
+            let half = h * nalgebra::convert::<f64, T>(0.5);
+            let sixth = h / nalgebra::convert::<f64, T>(6.0);
+            for k in 0..n {
+                // Each sub-step's start as t0 + k h (a product: no accumulated round-off).
+                let t = t0 + h * nalgebra::convert::<f64, T>(k as f64);
+                let (u1, u2, u4) = (at(t), at(t + half), at(t + h));
+                s = rk4_substep(plant, &s, [&u1, &u2, &u4], h, half, sixth)?;
+            }
+        }
+        Method::SemiImplicitEuler => {
+            for k in 0..n {
+                let t = t0 + h * nalgebra::convert::<f64, T>(k as f64);
+                s = euler_substep(plant, &s, &at(t), h)?;
+            }
+        }
+        Method::ImexFriction => {
+            for k in 0..n {
+                let t = t0 + h * nalgebra::convert::<f64, T>(k as f64);
+                s = imex::imex_substep(plant, &s, |stage| at(t + imex::node::<T>(stage) * h), h)?;
             }
         }
     }

@@ -38,7 +38,7 @@ pub mod random;
 pub mod validate;
 
 pub use error::{DynamicsError, ParamError};
-pub use integrate::{integrate, Method};
+pub use integrate::{integrate, integrate_driven, Method, NoInput, TimeInput};
 pub use plant::{Plant, State};
 
 /// Re-export of the linear-algebra crate used in every signature.

@@ -16,7 +16,6 @@ use flex_ctrl::laws::feliu_nested_loops::{
     field as feliu_field, ArmSensors as FeliuSensors, Bandwidth, FeliuNestedLoops, JointPd,
     NestedLoopDesign,
 };
-use flex_ctrl::ClosedLoop;
 use flex_dyn::nalgebra::{RealField, SVector};
 use flex_dyn::{ParamError, Plant, State};
 
@@ -69,15 +68,14 @@ where
             _ => param("controller", e),
         })?;
     Ok(v.visit(Experiment {
-        closed_loop: ClosedLoop::new(
+        closed_loop: crate::families::closed_loop(
+            s,
+            setup,
             p,
             law,
             joint_sensors::<T, L, N>,
             start::<T, N>(s)?,
-            c(setup.period_s),
-            setup.substeps,
-            setup.method,
-        ),
+        )?,
         output: joint_angles::<T, L, N>,
         reference: Reference::SetPoint(theta_des),
         coordinate_names: coordinate_names::<L>(),
@@ -121,15 +119,7 @@ pub(super) fn cheong_chung_youm<T: RealField + Copy, V: Visit<T>>(
     let law = CheongChungYoum::new(m, gains, reference, limits(s)?)
         .map_err(|e| param("controller", ParamError { group: "", ..e }))?;
     Ok(v.visit(Experiment {
-        closed_loop: ClosedLoop::new(
-            p,
-            law,
-            tip_sensors::<T>,
-            x0,
-            c(setup.period_s),
-            setup.substeps,
-            setup.method,
-        ),
+        closed_loop: crate::families::closed_loop(s, setup, p, law, tip_sensors::<T>, x0)?,
         output: tip_position::<T>,
         reference,
         coordinate_names: coordinate_names::<2>(),
@@ -227,15 +217,14 @@ pub(super) fn feliu<T: RealField + Copy, V: Visit<T>>(
     macro_rules! run {
         ($law:expr, $kind:expr) => {
             Ok(v.visit(Experiment {
-                closed_loop: ClosedLoop::new(
+                closed_loop: crate::families::closed_loop(
+                    s,
+                    setup,
                     p,
                     $law,
                     feliu_sensors::<T>,
                     x0,
-                    c(setup.period_s),
-                    setup.substeps,
-                    setup.method,
-                ),
+                )?,
                 output: feliu_output::<T>,
                 reference,
                 coordinate_names: coordinate_names::<1>(),

@@ -391,6 +391,14 @@ fn check_implicit_friction<T: RealField + Copy, const L: usize, const N: usize>(
     Ok(())
 }
 
+/// The real tip position (x, y) in m: the output of an open-loop run.
+fn tip_position<T: RealField + Copy, const L: usize, const N: usize>(
+    p: &ArmPlant<T, L, N>,
+    s: &flex_dyn::State<T, N>,
+) -> flex_dyn::nalgebra::SVector<T, 2> {
+    p.plant().tip_position(&s.q)
+}
+
 fn coordinate_names<const L: usize>() -> Vec<String> {
     let mut v: Vec<String> = (1..=L).map(|i| format!("theta{i}")).collect();
     for i in 1..=L {
@@ -430,6 +438,24 @@ pub(super) fn build<T: RealField + Copy, V: Visit<T>>(
     };
     let model = model.as_ref().unwrap_or(&plant);
     match (&s.controller.law, plant.links.len()) {
+        (ControllerSpec::OpenLoop(o), 1) => super::open_loop::<T, _, V, 3, 1, 2>(
+            s,
+            setup,
+            o,
+            self::plant::<T, 1, 3>(&plant, setup)?,
+            tip_position::<T, 1, 3>,
+            coordinate_names::<1>(),
+            v,
+        ),
+        (ControllerSpec::OpenLoop(o), _) => super::open_loop::<T, _, V, 6, 2, 2>(
+            s,
+            setup,
+            o,
+            self::plant::<T, 2, 6>(&plant, setup)?,
+            tip_position::<T, 2, 6>,
+            coordinate_names::<2>(),
+            v,
+        ),
         (ControllerSpec::DelucaSiciliano(c), 1) => {
             laws::deluca_siciliano::<T, V, 1, 3>(s, setup, c, &plant, model, v)
         }

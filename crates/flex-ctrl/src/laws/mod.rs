@@ -19,4 +19,5 @@ pub mod cheong_chung_youm;
 pub mod deluca_siciliano;
 pub mod elastic_joint_composite;
 pub mod feliu_nested_loops;
+pub mod open_loop;
 pub mod output_regulation;

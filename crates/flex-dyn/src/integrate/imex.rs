@@ -169,12 +169,20 @@ pub fn solve_friction_stage<T: RealField + Copy>(joint: &JointFriction<T>, a: T,
     v
 }
 
-/// One ARK4(3)6L\[2\]SA step of length `h` with the input `u` held.
+/// The node c_i = Σ_j a_ij of stage `stage` (the stage time is t + c_i h; both tableaus share
+/// their nodes).
+pub(super) fn node<T: RealField + Copy>(stage: usize) -> T {
+    let row = EXPLICIT.get(stage).copied().unwrap_or([0.0; STAGES]);
+    nalgebra::convert::<f64, T>(row.iter().sum())
+}
+
+/// One ARK4(3)6L\[2\]SA step of length `h`, with `u(stage)` the input at each stage (the held
+/// input for every stage, or a time signal at the stage nodes).
 #[inline(always)]
 pub(super) fn imex_substep<T, P, const N: usize, const U: usize>(
     plant: &P,
     s: &State<T, N>,
-    u: &SVector<T, U>,
+    u: impl Fn(usize) -> SVector<T, U>,
     h: T,
 ) -> Result<State<T, N>, DynamicsError>
 where
@@ -214,7 +222,7 @@ where
             implicit_acc[stage] = w * (-force);
         }
         velocity[stage] = v;
-        explicit_acc[stage] = plant.explicit_forward_dynamics(&q, &v, u)?;
+        explicit_acc[stage] = plant.explicit_forward_dynamics(&q, &v, &u(stage))?;
     }
     let (mut q, mut qd) = (s.q, s.qd);
     for j in 0..STAGES {
