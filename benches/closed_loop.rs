@@ -12,7 +12,7 @@ use common::{EXPERIMENTS, INVERSION, INVERSION_STATE_FROM};
 use criterion::{criterion_group, criterion_main, Criterion};
 use flexarm::ctrl::{ClosedLoop, ControlLaw};
 use flexarm::dyn_core::nalgebra::{RealField, SVector};
-use flexarm::dyn_core::{Plant, State};
+use flexarm::dyn_core::{Plant, State, TimeInput};
 use flexarm::experiment::visit_shipped;
 use flexarm::families::{Experiment, Visit};
 use flexarm::sensors::SensorChannels;
@@ -30,13 +30,15 @@ const WARM_STEPS: usize = 300;
 /// iteration count for that reason, `docs/performance.md`).
 const RUN_STEPS: usize = 3000;
 
-fn warmed<T, P, L, const N: usize, const U: usize>(
-    mut lp: ClosedLoop<T, P, L, N, U>,
-) -> ClosedLoop<T, P, L, N, U>
+fn warmed<T, P, L, S, D, const N: usize, const U: usize>(
+    mut lp: ClosedLoop<T, P, L, N, U, S, D>,
+) -> ClosedLoop<T, P, L, N, U, S, D>
 where
     T: RealField + Copy,
     P: Plant<T, N, U>,
     L: ControlLaw<T, U>,
+    S: Fn(&P, &State<T, N>) -> L::Sensors,
+    D: TimeInput<T, U>,
 {
     for _ in 0..WARM_STEPS {
         if lp.step().is_err() {
@@ -48,14 +50,16 @@ where
 
 /// One `update` of the loop's law at the loop's current sensor reading, and one closed-loop
 /// step.
-fn bench_experiment<T, P, L, const N: usize, const U: usize>(
+fn bench_experiment<T, P, L, S, D, const N: usize, const U: usize>(
     c: &mut Criterion,
     name: &str,
-    lp: ClosedLoop<T, P, L, N, U>,
+    lp: ClosedLoop<T, P, L, N, U, S, D>,
 ) where
     T: RealField + Copy,
     P: Plant<T, N, U>,
     L: ControlLaw<T, U>,
+    S: Fn(&P, &State<T, N>) -> L::Sensors,
+    D: TimeInput<T, U>,
 {
     let mut lp = warmed(lp);
     let sensors = lp.sensors();

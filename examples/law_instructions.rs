@@ -22,7 +22,7 @@ mod common;
 use common::{EXPERIMENTS, INVERSION, INVERSION_STATE_FROM};
 use flexarm::ctrl::{ClosedLoop, ControlLaw};
 use flexarm::dyn_core::nalgebra::SVector;
-use flexarm::dyn_core::{Plant, State};
+use flexarm::dyn_core::{Plant, State, TimeInput};
 use flexarm::experiment::visit_shipped;
 use flexarm::families::{Experiment, Visit};
 use flexarm::sensors::SensorChannels;
@@ -46,12 +46,14 @@ fn measured_updates<L: ControlLaw<f64, U>, const U: usize>(
     }
 }
 
-fn warmed<P, L, const N: usize, const U: usize>(
-    mut lp: ClosedLoop<f64, P, L, N, U>,
-) -> ClosedLoop<f64, P, L, N, U>
+fn warmed<P, L, S, D, const N: usize, const U: usize>(
+    mut lp: ClosedLoop<f64, P, L, N, U, S, D>,
+) -> ClosedLoop<f64, P, L, N, U, S, D>
 where
     P: Plant<f64, N, U>,
     L: ControlLaw<f64, U>,
+    S: Fn(&P, &State<f64, N>) -> L::Sensors,
+    D: TimeInput<f64, U>,
 {
     for _ in 0..WARM_STEPS {
         if lp.step().is_err() {

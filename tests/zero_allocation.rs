@@ -14,7 +14,7 @@ use flexarm::dyn_core::models::elastic_joint::{SingleLinkElasticJoint, TwoLinkEl
 use flexarm::dyn_core::models::flexible_link::{FlexibleArmParams, TwoLinkFlexibleArm};
 use flexarm::dyn_core::models::two_segment::TwoSegmentArm;
 use flexarm::dyn_core::nalgebra::{RealField, SVector};
-use flexarm::dyn_core::{integrate, Method, Plant, State};
+use flexarm::dyn_core::{integrate, Method, Plant, State, TimeInput};
 use flexarm::experiment::visit_shipped;
 use flexarm::families::{Experiment, Visit};
 use flexarm::sensors::SensorChannels;
@@ -135,13 +135,15 @@ fn integrating_every_model_allocates_nothing() {
 
 /// Allocations and failed periods over [`STEPS`] closed-loop steps of `lp` after setup (a
 /// failed period restarts the loop from its start, and the restart is counted too).
-fn closed_loop_allocates<T, P, L, const N: usize, const U: usize>(
-    mut lp: ClosedLoop<T, P, L, N, U>,
+fn closed_loop_allocates<T, P, L, S, D, const N: usize, const U: usize>(
+    mut lp: ClosedLoop<T, P, L, N, U, S, D>,
 ) -> (usize, usize)
 where
     T: RealField + Copy,
     P: Plant<T, N, U>,
     L: ControlLaw<T, U>,
+    S: Fn(&P, &State<T, N>) -> L::Sensors,
+    D: TimeInput<T, U>,
 {
     let mut failed = 0usize;
     let n = allocations_during(|| {
