@@ -14,6 +14,7 @@
 //! deflection `δ_eq(θ) = −K⁻¹ g_δ(θ)` (eq. 9) exact for the model.
 
 mod modal;
+mod shape;
 
 pub use modal::LinkModes;
 

@@ -185,7 +185,7 @@ fn integrate<T: RealField + Copy>(length: T, mut f: impl FnMut(T) -> T) -> T {
 }
 
 /// Normalized mode shape and its slope at x.
-fn shape<T: RealField + Copy>(beta: T, a: T, b: T, x: T) -> (T, T) {
+pub(super) fn shape<T: RealField + Copy>(beta: T, a: T, b: T, x: T) -> (T, T) {
     let bx = beta * x;
     let (s, co, sh, ch) = (bx.sin(), bx.cos(), bx.sinh(), bx.cosh());
     (

@@ -1,0 +1,93 @@
+//! The deflected centerline of each link (for drawing), from the model's own kinematics.
+//!
+//! A point at abscissa x of link i sits at `o_i + x e_i + w_i(x) n_i` (the module's kinetic
+//! energy is that of exactly these points), with `w_i(x) = Σ_j φ_ij(x) δ_ij`, the frame
+//! `(e_i, n_i)` turned by the link angle `α_i = a_iᵀ q` (the joint angles and the tip slopes of
+//! the links before), and the origin `o_i` the deflected tip of link i−1.
+
+use super::modal::shape;
+use super::{FlexibleLinkArm, LinkModes};
+use crate::fixed_cost;
+use crate::shape::LinkShapes;
+use nalgebra::{RealField, SVector, Vector2};
+
+impl<T: RealField + Copy, const M: usize> LinkModes<T, M> {
+    /// The normalized mode shapes φ_j(x) and their slopes φ'_j(x) (1/m) at abscissa `x_m` (m
+    /// from the link's joint), j = 1 … M: `φ_j(x) = A_j (sin β_j x − sinh β_j x) + B_j (cos β_j x
+    /// − cosh β_j x)`, the function whose integrals the dynamics uses. At `x_m = ℓ` they equal
+    /// [`phi_tip`](Self::phi_tip) and [`dphi_tip`](Self::dphi_tip) to round-off.
+    pub fn shapes_at(&self, x_m: T) -> ([T; M], [T; M]) {
+        let mut phi = [T::zero(); M];
+        let mut slope = [T::zero(); M];
+        for j in 0..M {
+            let (p, d) = shape(self.beta[j], self.coeff_sin[j], self.coeff_cos[j], x_m);
+            phi[j] = p;
+            slope[j] = d;
+        }
+        (phi, slope)
+    }
+}
+
+impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
+    FlexibleLinkArm<T, L, M, N>
+{
+    /// The deflection `w_i(x) = Σ_j φ_ij(x) δ_ij` (m) of link `link` at abscissa `x_m` (m from
+    /// its joint), normal to the link's undeformed axis, at `q`. A `link` past the last reads
+    /// the last.
+    pub fn link_deflection(&self, q: &SVector<T, N>, link: usize, x_m: T) -> T {
+        let i = link.min(L - 1);
+        let (phi, _) = self.modes[i].shapes_at(x_m);
+        let mut w = T::zero();
+        for (j, p) in phi.iter().enumerate() {
+            w += *p * q[Self::delta_index(i, j)];
+        }
+        w
+    }
+
+    /// The point (m, base frame) of link `link` at abscissa `x_m` (m from its joint along its
+    /// undeformed axis) at `q`: `o_i + x e_i + w_i(x) n_i`, mounted on the deflected tip of the
+    /// link before it and turned by its tip slope, exactly as
+    /// [`tip_kinematics`](Self::tip_kinematics) places the tip: the point of the last link at
+    /// `x_m = ℓ` is [`tip_position`](Self::tip_position), bit for bit (the stored φ(ℓ) is used
+    /// there). With every δ = 0 the links are straight. A `link` past the last reads the last.
+    pub fn link_centerline(&self, q: &SVector<T, N>, link: usize, x_m: T) -> Vector2<T> {
+        let i = link.min(L - 1);
+        let mut position = Vector2::<T>::zeros();
+        for k in 0..=i {
+            let alpha = self.angle_rows[k].dot(q);
+            let (s, c) = fixed_cost::sin_cos(alpha);
+            let e = Vector2::new(c, s);
+            let n = Vector2::new(-s, c);
+            let md = &self.modes[k];
+            let len = self.params.links[k].length_m;
+            let base = Self::delta_index(k, 0);
+            // The links before: their whole length, their tip deflection (as `tip_kinematics`
+            // sums them, term by term); this link: up to x.
+            let (x, phi) = if k < i || x_m == len {
+                (len, md.phi_tip)
+            } else {
+                (x_m, md.shapes_at(x_m).0)
+            };
+            position += e * x;
+            for j in 0..M {
+                position += n * (phi[j] * q[base + j]);
+            }
+        }
+        position
+    }
+}
+
+impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize> LinkShapes<T, N>
+    for FlexibleLinkArm<T, L, M, N>
+{
+    const LINKS: usize = L;
+
+    fn link_length(&self, link: usize) -> T {
+        self.params.links[link.min(L - 1)].length_m
+    }
+
+    /// [`FlexibleLinkArm::link_centerline`].
+    fn link_point(&self, q: &SVector<T, N>, link: usize, x_m: T) -> Vector2<T> {
+        self.link_centerline(q, link, x_m)
+    }
+}
