@@ -5,64 +5,80 @@
 //! Regulation (Theorem 1, eq. 5): convergence of the real tip, the effect of ε on the residual
 //! vibration, and the Lyapunov function of the proof along the closed loop. Tracking
 //! (Theorem 2, eq. 6): a straight line with a quintic time law, against a rigid-joint PD.
+//!
+//! The experiments are the shipped scenarios `cheong_chung_youm_regulation_eps0`,
+//! `cheong_chung_youm_regulation_eps05` and `cheong_chung_youm_tracking`; the other ε and the
+//! stiffer K_p are those scenarios with the field changed. The rigid-joint PD baseline is a
+//! law of this file, run on the tracking scenario's plant, start, path and timing.
 
-mod common;
+#[path = "common/shipped.rs"]
+mod shipped;
 
-use flex_ctrl::laws::cheong_chung_youm::{
-    vector_saturation, CartesianGains, CartesianPath, CartesianReference, CheongChungYoum, PathFn,
-    TipSensors,
-};
+use flex_ctrl::laws::cheong_chung_youm::{vector_saturation, CartesianPath, TipSensors};
 use flex_ctrl::{ControlLaw, Output, TorqueLimits};
-use flex_dyn::models::flexible_link::{FlexibleArmParams, TwoLinkFlexibleArm};
+use flex_dyn::friction::WithFriction;
+use flex_dyn::models::flexible_link::TwoLinkFlexibleArm;
 use flex_dyn::nalgebra::{Matrix2, SMatrix, SVector, Vector2};
-use flex_dyn::{Method, Plant, State};
-use flexarm::closed_loop::{run, LoopTiming, Trace};
+use flex_dyn::{Plant, State};
+use flexarm::closed_loop::run;
+use flexarm::reference::Reference;
+use flexarm::scenario::{CheongChungYoumSpec, ControllerSpec, ReferenceSpec};
+use flexarm::{Scenario, SimResult};
 
-fn horizontal_arm() -> TwoLinkFlexibleArm<f64> {
-    let mut p = FlexibleArmParams::de_luca_siciliano();
-    p.gravity_m_s2 = 0.0;
-    TwoLinkFlexibleArm::new(p).expect("valid parameters")
-}
+const REGULATION_EPS0: &str = "cheong_chung_youm_regulation_eps0";
+const REGULATION_EPS05: &str = "cheong_chung_youm_regulation_eps05";
+const TRACKING: &str = "cheong_chung_youm_tracking";
 
-fn deg(x: f64) -> f64 {
-    x.to_radians()
-}
-
-// K_v is bounded by the 1 kHz sampling, not by the law: J_θᵀ K_v J_θ puts ≈ K_v/4 N m s/rad on
-// joint 2, which through link 1's tip slope sees a very small inertia; K_v = 9 N s/m already
-// diverges after ≈ 4.5 s, 20 N s/m within 15 ms (De Luca–Siciliano use K_D2 = 2 N m s/rad for
-// the same arm). K_p is then chosen for a well-damped rigid motion.
-const KP: f64 = 15.0; // N/m
-const KV: f64 = 8.0; // N s/m
-/// Stiffer position gain, same damping: the rigid motion now excites the 1.4 Hz mode strongly.
+/// Stiffer position gain than the scenarios' (K_p = 15 N/m), same damping: the rigid motion
+/// now excites the 1.4 Hz mode strongly.
 const KP_STIFF: f64 = 100.0;
-const PERIOD_S: f64 = 1e-3;
 
-fn gains(epsilon: f64) -> CartesianGains<f64> {
-    gains_with(KP, epsilon)
-}
+type Arm = TwoLinkFlexibleArm<f64>;
+/// The plant a `flexible_arm` scenario simulates: the arm behind its joint friction (none here).
+type Plant6 = WithFriction<f64, Arm, 6>;
 
-fn gains_with(kp: f64, epsilon: f64) -> CartesianGains<f64> {
-    CartesianGains {
-        kp_n_m: Vector2::new(kp, kp),
-        kv_n_s_m: Vector2::new(KV, KV),
-        epsilon,
+fn law_spec(s: &Scenario) -> &CheongChungYoumSpec {
+    match &s.controller.law {
+        ControllerSpec::CheongChungYoum(c) => c,
+        other => panic!("not a cheong_chung_youm controller: {}", other.kind()),
     }
 }
 
-/// Start at rest, undeformed, elbow bent (J_θ regular).
-fn start() -> State<f64, 6> {
-    State::at_rest(SVector::<f64, 6>::from_column_slice(&[
-        deg(0.0),
-        deg(90.0),
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-    ]))
+fn law_spec_mut(s: &mut Scenario) -> &mut CheongChungYoumSpec {
+    match &mut s.controller.law {
+        ControllerSpec::CheongChungYoum(c) => c,
+        other => panic!("not a cheong_chung_youm controller: {}", other.kind()),
+    }
 }
 
-fn sensors(arm: &TwoLinkFlexibleArm<f64>, s: &State<f64, 6>) -> TipSensors<f64> {
+/// The regulation experiment at ε: the shipped scenario for ε = 0 and ε = 0.5, that of
+/// ε = 0.5 with ε changed otherwise.
+fn regulation(epsilon: f64) -> Scenario {
+    if epsilon == 0.0 {
+        return shipped::scenario(REGULATION_EPS0);
+    }
+    let mut s = shipped::scenario(REGULATION_EPS05);
+    law_spec_mut(&mut s).epsilon = epsilon;
+    s
+}
+
+/// The set point x_d of a regulation scenario.
+fn set_point(s: &Scenario) -> Vector2<f64> {
+    match &s.reference {
+        Some(ReferenceSpec::SetPoint(p)) => Vector2::from_column_slice(&p.position),
+        other => panic!("not a set point: {other:?}"),
+    }
+}
+
+/// The arm the regulation and tracking scenarios simulate (all the same).
+fn horizontal_arm() -> Arm {
+    shipped::parts(&shipped::scenario(REGULATION_EPS0))
+        .plant::<Plant6>()
+        .plant()
+        .clone()
+}
+
+fn sensors(arm: &Arm, s: &State<f64, 6>) -> TipSensors<f64> {
     TipSensors {
         theta_rad: s.q.fixed_rows::<2>(0).into_owned(),
         theta_rate_rad_s: s.qd.fixed_rows::<2>(0).into_owned(),
@@ -70,57 +86,12 @@ fn sensors(arm: &TwoLinkFlexibleArm<f64>, s: &State<f64, 6>) -> TipSensors<f64> 
     }
 }
 
-fn simulate<L: ControlLaw<f64, 2, Sensors = TipSensors<f64>>>(
-    law: &L,
-    seconds: f64,
-) -> Trace<f64, 6, 2, L::Terms> {
-    let arm = horizontal_arm();
-    let trace = run(
-        &arm,
-        law,
-        |_t, s: &State<f64, 6>| sensors(&arm, s),
-        start(),
-        LoopTiming {
-            control_period_s: PERIOD_S,
-            substeps: 1,
-            method: Method::Rk4,
-            steps: (seconds / PERIOD_S).round() as usize,
-        },
-    );
-    assert!(
-        trace.diverged_at.is_none(),
-        "diverged at {:?}",
-        trace.diverged_at
-    );
-    trace
-}
-
-const SET_POINT: [f64; 2] = [0.3, 0.7];
-
-fn regulator(epsilon: f64) -> CheongChungYoum<f64, 2, 6, CartesianReference<f64>> {
-    regulator_with(KP, epsilon)
-}
-
-fn regulator_with(kp: f64, epsilon: f64) -> CheongChungYoum<f64, 2, 6, CartesianReference<f64>> {
-    CheongChungYoum::new(
-        horizontal_arm(),
-        gains_with(kp, epsilon),
-        CartesianReference::set_point(Vector2::new(SET_POINT[0], SET_POINT[1])),
-        TorqueLimits::unlimited(),
-    )
-    .expect("valid gains")
-}
-
 /// Elastic + modal kinetic energy: ½ vᵀ K v + ½ v̇ᵀ M_ff v̇ (J).
-fn vibration_energy(arm: &TwoLinkFlexibleArm<f64>, s: &State<f64, 6>) -> f64 {
+fn vibration_energy(arm: &Arm, s: &State<f64, 6>) -> f64 {
     let m = arm.mass_matrix(&s.q);
     let m_ff = m.fixed_view::<4, 4>(2, 2);
     let vd = s.qd.fixed_rows::<4>(2);
     arm.elastic_energy(&s.q) + 0.5 * vd.dot(&(m_ff * vd))
-}
-
-fn state_at<Terms>(trace: &Trace<f64, 6, 2, Terms>, t: f64) -> State<f64, 6> {
-    trace.state[(t / PERIOD_S).round() as usize]
 }
 
 #[test]
@@ -139,17 +110,15 @@ fn saturation_is_the_papers_vector_saturation() {
 
 #[test]
 fn regulation_brings_the_real_tip_to_the_set_point() {
-    let arm = horizontal_arm();
-    let x_d = Vector2::new(SET_POINT[0], SET_POINT[1]);
     for epsilon in [0.0, 0.5, 0.9] {
-        let trace = simulate(&regulator(epsilon), 5.0);
+        let s = regulation(epsilon);
+        let r = shipped::run_finite(&s);
+        // The recorded output is the real tip, the error x_d − tip.
         let worst_after = |from: f64| {
-            trace
-                .t
-                .iter()
-                .zip(&trace.state)
+            r.t.iter()
+                .zip(shipped::rows::<2>(&r.error))
                 .filter(|(t, _)| **t >= from)
-                .map(|(_, s)| (arm.tip_position(&s.q) - x_d).norm())
+                .map(|(_, e)| e.norm())
                 .fold(0.0, f64::max)
         };
         let (e3, e4) = (worst_after(3.0), worst_after(4.0));
@@ -161,11 +130,16 @@ fn regulation_brings_the_real_tip_to_the_set_point() {
 #[test]
 fn saturated_deflection_feedback_lowers_the_residual_vibration() {
     let arm = horizontal_arm();
-    for kp in [KP, KP_STIFF] {
+    let kp_shipped = law_spec(&regulation(0.0)).kp_n_m[0];
+    for kp in [kp_shipped, KP_STIFF] {
         let mut energies = Vec::new();
         for epsilon in [0.0, 0.3, 0.5, 0.9] {
-            let trace = simulate(&regulator_with(kp, epsilon), 2.0 + PERIOD_S);
-            let e = vibration_energy(&arm, &state_at(&trace, 2.0));
+            // The regulation experiment at this K_p and ε, its last sample at 2 s.
+            let mut s = regulation(epsilon);
+            law_spec_mut(&mut s).kp_n_m = vec![kp, kp];
+            s.duration_s = 2.0;
+            let r = shipped::run_finite(&s);
+            let e = vibration_energy(&arm, &shipped::state(&r, shipped::last(&r)));
             println!("K_p = {kp}, ε = {epsilon}: vibration energy at 2 s {e:.4e} J");
             energies.push(e);
         }
@@ -182,11 +156,15 @@ fn saturated_deflection_feedback_lowers_the_residual_vibration() {
 #[test]
 fn theorem_1_lyapunov_function_never_increases() {
     let arm = horizontal_arm();
-    let epsilon = 0.5;
-    let law = regulator(epsilon);
-    let trace = simulate(&law, 3.0);
-    let kp = Vector2::new(KP, KP);
-    let x_d = Vector2::new(SET_POINT[0], SET_POINT[1]);
+    let mut s = regulation(0.5);
+    s.duration_s = 3.0;
+    let spec = law_spec(&s);
+    let epsilon = spec.epsilon;
+    let kp = Vector2::from_column_slice(&spec.kp_n_m);
+    let x_d = set_point(&s);
+    let period_s = 1.0 / s.control_rate_hz;
+    let r = shipped::run_finite(&s);
+    let states: Vec<State<f64, 6>> = shipped::states(&r).collect();
     // V = ½ q̇ᵀ M q̇ + ½ vᵀ K v + ½ e₀ᵀ K_p e₀ + ∫ ė₀ᵀ K_p S̄(ẽ, ε e₀) dt, all from the plant
     // state; the integral by the trapezoid rule over the 1 kHz samples.
     let pieces = |s: &State<f64, 6>| {
@@ -200,13 +178,13 @@ fn theorem_1_lyapunov_function_never_increases() {
         (stored, e0_dot.dot(&kp.component_mul(&sat)))
     };
     let mut integral = 0.0;
-    let (v0, mut rate_prev) = pieces(&trace.state[0]);
+    let (v0, mut rate_prev) = pieces(&states[0]);
     let mut v_prev = v0;
     let mut worst_rise: f64 = 0.0;
     let mut v_series = vec![v0];
-    for s in &trace.state[1..] {
+    for s in &states[1..] {
         let (stored, rate) = pieces(s);
-        integral += 0.5 * (rate + rate_prev) * PERIOD_S;
+        integral += 0.5 * (rate + rate_prev) * period_s;
         rate_prev = rate;
         let v = stored + integral;
         worst_rise = worst_rise.max(v - v_prev);
@@ -226,30 +204,10 @@ fn theorem_1_lyapunov_function_never_increases() {
     assert!(v_end < 2e-2 * v0, "V did not decay: {v_end}");
 }
 
-/// Straight line from `a` to `b` in `duration_s`, quintic time law s(τ) = 10τ³ − 15τ⁴ + 6τ⁵
-/// (zero velocity and acceleration at both ends); held at `b` afterwards.
-fn quintic_line(
-    a: Vector2<f64>,
-    b: Vector2<f64>,
-    duration_s: f64,
-) -> impl Fn(f64) -> CartesianReference<f64> {
-    move |t: f64| {
-        let tau = (t / duration_s).clamp(0.0, 1.0);
-        let s = tau.powi(3) * (10.0 - 15.0 * tau + 6.0 * tau * tau);
-        let sd = 30.0 * tau * tau * (1.0 - tau).powi(2) / duration_s;
-        let sdd = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / (duration_s * duration_s);
-        let d = b - a;
-        CartesianReference {
-            position_m: a + d * s,
-            velocity_m_s: d * sd,
-            acceleration_m_s2: d * sdd,
-        }
-    }
-}
-
-/// Rigid inverse kinematics of the two-link arm (link lengths 0.5 m), elbow-up branch (θ₂ > 0).
-fn rigid_ik(x: &Vector2<f64>) -> Vector2<f64> {
-    let (l1, l2) = (0.5, 0.5);
+/// Rigid inverse kinematics of the two-link arm, elbow-up branch (θ₂ > 0).
+fn rigid_ik(arm: &Arm, x: &Vector2<f64>) -> Vector2<f64> {
+    let links = &arm.params().links;
+    let (l1, l2) = (links[0].length_m, links[1].length_m);
     let c2 = ((x.norm_squared() - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)).clamp(-1.0, 1.0);
     let t2 = c2.acos();
     let t1 = x.y.atan2(x.x) - (l2 * t2.sin()).atan2(l1 + l2 * c2);
@@ -259,8 +217,9 @@ fn rigid_ik(x: &Vector2<f64>) -> Vector2<f64> {
 /// The baseline: a joint-space PD on the rigid inverse kinematics of the same path,
 /// u = K_P (θ_d − θ) + K_D (θ̇_d − θ̇), θ_d = IK₀(x_d), θ̇_d = J_θ⁻¹(θ_d) ẋ_d, with the gains the
 /// Cartesian law presents at the start, K_P = J_θᵀ K_p J_θ, K_D = J_θᵀ K_v J_θ (equal gains).
+#[derive(Clone)]
 struct RigidJointPd<P> {
-    arm: TwoLinkFlexibleArm<f64>,
+    arm: Arm,
     kp: Matrix2<f64>,
     kd: Matrix2<f64>,
     path: P,
@@ -273,7 +232,7 @@ impl<P: CartesianPath<f64>> ControlLaw<f64, 2> for RigidJointPd<P> {
     fn initial_state(&self) {}
     fn update(&self, _: &mut (), t: f64, s: &TipSensors<f64>) -> Output<f64, 2, ()> {
         let r = self.path.sample(t);
-        let theta_d = rigid_ik(&r.position_m);
+        let theta_d = rigid_ik(&self.arm, &r.position_m);
         let q_d =
             SVector::<f64, 6>::from_column_slice(&[theta_d[0], theta_d[1], 0.0, 0.0, 0.0, 0.0]);
         let jac: Matrix2<f64> = self
@@ -288,67 +247,90 @@ impl<P: CartesianPath<f64>> ControlLaw<f64, 2> for RigidJointPd<P> {
     }
 }
 
-fn start_jacobian(arm: &TwoLinkFlexibleArm<f64>) -> SMatrix<f64, 2, 2> {
-    arm.rigid_tip_kinematics(&start().q, &SVector::zeros())
+fn start_jacobian(arm: &Arm, start: &State<f64, 6>) -> SMatrix<f64, 2, 2> {
+    arm.rigid_tip_kinematics(&start.q, &SVector::zeros())
         .jacobian
         .fixed_columns::<2>(0)
         .into_owned()
 }
 
-fn max_tip_error<Terms>(
-    arm: &TwoLinkFlexibleArm<f64>,
-    trace: &Trace<f64, 6, 2, Terms>,
-    path: &impl Fn(f64) -> CartesianReference<f64>,
-) -> (f64, f64) {
-    let errs: Vec<f64> = trace
-        .t
-        .iter()
-        .zip(&trace.state)
-        .map(|(t, s)| (arm.tip_position(&s.q) - path(*t).position_m).norm())
-        .collect();
-    let rms = (errs.iter().map(|e| e * e).sum::<f64>() / errs.len() as f64).sqrt();
-    (errs.iter().copied().fold(0.0, f64::max), rms)
+/// Largest and rms of the tip errors `errs`.
+fn max_and_rms(errs: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut max, mut sum, mut n) = (0.0f64, 0.0, 0);
+    for e in errs {
+        max = max.max(e);
+        sum += e * e;
+        n += 1;
+    }
+    (max, (sum / n as f64).sqrt())
+}
+
+/// Largest and rms tip error |x_d − tip| of a scenario run.
+fn max_tip_error(r: &SimResult) -> (f64, f64) {
+    max_and_rms(shipped::rows::<2>(&r.error).map(|e| e.norm()))
 }
 
 #[test]
 fn tracking_a_quintic_line_beats_the_rigid_joint_pd() {
-    let arm = horizontal_arm();
-    let a = arm.tip_position(&start().q);
-    let b = Vector2::new(SET_POINT[0], SET_POINT[1]);
-    let duration = 1.5;
-    let path = quintic_line(a, b, duration);
-    let seconds = 3.0;
+    let tracking = shipped::scenario(TRACKING);
+    let parts = shipped::parts(&tracking);
+    let plant = parts.plant::<Plant6>();
+    let arm = plant.plant();
+    let path = *parts.reference::<Reference<f64, 2>>();
+    let b = match &tracking.reference {
+        Some(ReferenceSpec::Line(l)) => Vector2::from_column_slice(&l.end_point_m),
+        other => panic!("{TRACKING}: not a line: {other:?}"),
+    };
+    // The shipped run (ε = 0.5) and the same with the deflection feedback off.
+    let mut eps0 = tracking.clone();
+    law_spec_mut(&mut eps0).epsilon = 0.0;
 
     let mut cartesian = Vec::new();
-    for epsilon in [0.0, 0.5] {
-        let law = CheongChungYoum::new(
-            horizontal_arm(),
-            gains(epsilon),
-            PathFn(quintic_line(a, b, duration)),
-            TorqueLimits::unlimited(),
-        )
-        .expect("valid gains");
-        let trace = simulate(&law, seconds);
-        assert!(trace.terms.iter().all(|t| t.feedforward_available));
-        let (max_e, rms) = max_tip_error(&arm, &trace, &path);
-        let fin = (arm.tip_position(&trace.final_state.q) - b).norm();
+    for s in [&eps0, &tracking] {
+        let epsilon = law_spec(s).epsilon;
+        let r = shipped::run_finite(s);
+        assert!(shipped::term(&r, "feedforward_available")
+            .data
+            .iter()
+            .all(|f| *f == 1.0));
+        let (max_e, rms) = max_tip_error(&r);
+        let fin = (shipped::row::<2>(&r.tip, shipped::last(&r)) - b).norm();
         println!(
             "eq. 6, ε = {epsilon}: max tip error {max_e:.3e} m, rms {rms:.3e} m, final {fin:.2e} m"
         );
         cartesian.push((max_e, rms, fin));
     }
 
-    let jac = start_jacobian(&arm);
-    let kp = Matrix2::from_diagonal(&Vector2::new(KP, KP));
-    let kv = Matrix2::from_diagonal(&Vector2::new(KV, KV));
+    let start = parts.start::<6>();
+    let jac = start_jacobian(arm, &start);
+    let spec = law_spec(&tracking);
+    let kp = Matrix2::from_diagonal(&Vector2::from_column_slice(&spec.kp_n_m));
+    let kv = Matrix2::from_diagonal(&Vector2::from_column_slice(&spec.kv_n_s_m));
     let baseline = RigidJointPd {
-        arm: horizontal_arm(),
+        arm: arm.clone(),
         kp: jac.transpose() * kp * jac,
         kd: jac.transpose() * kv * jac,
-        path: PathFn(quintic_line(a, b, duration)),
+        path,
     };
-    let trace = simulate(&baseline, seconds);
-    let (max_b, rms_b) = max_tip_error(&arm, &trace, &path);
+    let trace = run(
+        plant,
+        &baseline,
+        |_t, s: &State<f64, 6>| sensors(arm, s),
+        start,
+        parts.timing,
+    );
+    assert!(
+        trace.diverged_at.is_none(),
+        "diverged at {:?}",
+        trace.diverged_at
+    );
+    let (max_b, rms_b) = max_and_rms(
+        trace
+            .t
+            .iter()
+            .zip(&trace.state)
+            .map(|(t, s)| (arm.tip_position(&s.q) - path.sample(*t).position_m).norm()),
+    );
     println!("rigid-joint PD: max tip error {max_b:.3e} m, rms {rms_b:.3e} m");
 
     for (max_e, _, fin) in &cartesian {
