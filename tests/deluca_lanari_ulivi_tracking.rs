@@ -2,24 +2,39 @@
 //! 0 → 90° in 1 s motions by the regulators of `flex_ctrl::laws::output_regulation`, closed
 //! loop at 1 kHz with one RK4 plant step per period, arm of eq. 41, from rest.
 //!
+//! The closed-loop experiments are the shipped scenarios `deluca_lanari_ulivi_*`; the 10 kHz
+//! runs, the first-order δ_d, the −9° start and the regulators from the inversion's start are
+//! those scenarios with the field changed. The configuration-time maths are checked on the
+//! model and the laws directly.
+//!
 //! Run with `--nocapture` to see every figure next to the paper's.
 
 mod common;
+#[path = "common/shipped.rs"]
+mod shipped;
 
 use common::assert_close;
 use flex_ctrl::laws::output_regulation::{
-    place_poles, ArmSensors, DirectRegulator, IndirectRegulator, InversionLaw, LinearRegulator,
-    MixedRegulator, Poles, ReferenceDeformation, RegulatorModel, RegulatorTerms,
+    place_poles, ArmSensors, LinearRegulator, Poles, ReferenceDeformation, RegulatorModel,
 };
 use flex_ctrl::trajectory::{Polynomial, Trajectory};
-use flex_ctrl::{ControlLaw, TorqueLimits};
+use flex_ctrl::TorqueLimits;
 use flex_dyn::models::two_segment::TwoSegmentArm;
 use flex_dyn::nalgebra::{SMatrix, SVector, Vector1, Vector2};
-use flex_dyn::{Method, State};
-use flexarm::closed_loop::{run, LoopTiming, Trace};
+use flex_dyn::State;
+use flexarm::scenario::{ControllerSpec, DeformationOrder, InitialState, RegulatorSpec};
+use flexarm::{Scenario, SimResult};
 use std::f64::consts::FRAC_PI_2;
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
+
+const LINEAR: &str = "deluca_lanari_ulivi_linear";
+const DIRECT: &str = "deluca_lanari_ulivi_direct";
+const INDIRECT_QUINTIC: &str = "deluca_lanari_ulivi_indirect_quintic";
+const INDIRECT_CUBIC: &str = "deluca_lanari_ulivi_indirect_cubic";
+const MIXED: &str = "deluca_lanari_ulivi_mixed";
+const MIXED_9DEG: &str = "deluca_lanari_ulivi_mixed_9deg";
+const INVERSION: &str = "deluca_lanari_ulivi_inversion";
 
 fn arm() -> TwoSegmentArm<f64> {
     TwoSegmentArm::paper()
@@ -35,65 +50,30 @@ fn cubic() -> Polynomial<f64, 1> {
         .expect("valid cubic")
 }
 
-fn rest() -> State<f64, 2> {
-    State::new(Vector2::zeros(), Vector2::zeros())
-}
-
-/// 1 kHz control, one RK4 step per period, `steps` periods.
-fn simulate<L>(law: &L, start: State<f64, 2>, steps: usize) -> Trace<f64, 2, 1, RegulatorTerms<f64>>
-where
-    L: ControlLaw<f64, 1, Sensors = ArmSensors<f64>, Terms = RegulatorTerms<f64>>,
-{
-    run(
-        &arm(),
-        law,
-        |_, s| ArmSensors::from_state(s),
-        start,
-        LoopTiming {
-            control_period_s: 1e-3,
-            substeps: 1,
-            method: Method::Rk4,
-            steps,
-        },
-    )
-}
-
-/// Largest |y − y_d| (deg) over the samples with t in [t0, t1].
-fn max_output_error_deg(
-    trace: &Trace<f64, 2, 1, RegulatorTerms<f64>>,
-    reference: &impl Trajectory<f64, 1>,
-    t0: f64,
-    t1: f64,
-) -> f64 {
-    let a = arm();
-    trace
-        .t
-        .iter()
-        .zip(&trace.state)
-        .filter(|(t, _)| **t >= t0 - 1e-9 && **t <= t1 + 1e-9)
-        .map(|(t, s)| (a.output(&s.q) - reference.sample(*t).position()[0]).abs() * DEG)
+/// Largest |y − y_d| (deg) over the samples with t in [t0, t1] (the recorded output is
+/// y = θ + δ/2, the error y_d − y).
+fn max_output_error_deg(r: &SimResult, t0: f64, t1: f64) -> f64 {
+    shipped::window(r, t0, t1)
+        .map(|i| r.error.row(i)[0].abs() * DEG)
         .fold(0.0, f64::max)
 }
 
 /// Largest |δ| (deg) over the samples with t in [t0, t1].
-fn max_deflection_deg(trace: &Trace<f64, 2, 1, RegulatorTerms<f64>>, t0: f64, t1: f64) -> f64 {
-    trace
-        .t
-        .iter()
-        .zip(&trace.state)
-        .filter(|(t, _)| **t >= t0 - 1e-9 && **t <= t1 + 1e-9)
-        .map(|(_, s)| s.q.y.abs() * DEG)
+fn max_deflection_deg(r: &SimResult, t0: f64, t1: f64) -> f64 {
+    let delta: Vec<f64> = shipped::coordinate(r, "delta").collect();
+    shipped::window(r, t0, t1)
+        .map(|i| delta[i].abs() * DEG)
         .fold(0.0, f64::max)
 }
 
-fn indirect(reference: Polynomial<f64, 1>) -> IndirectRegulator<f64, Polynomial<f64, 1>> {
-    IndirectRegulator::new(
-        &arm(),
-        reference,
-        &Poles::de_luca_lanari_ulivi(),
-        TorqueLimits::unlimited(),
-    )
-    .expect("valid indirect regulator")
+fn regulator_spec_mut(s: &mut Scenario) -> &mut RegulatorSpec {
+    match &mut s.controller.law {
+        ControllerSpec::LinearRegulator(r)
+        | ControllerSpec::DirectRegulator(r)
+        | ControllerSpec::IndirectRegulator(r)
+        | ControllerSpec::MixedRegulator(r) => r,
+        other => panic!("not a regulator: {}", other.kind()),
+    }
 }
 
 fn model() -> RegulatorModel<f64> {
@@ -238,16 +218,14 @@ fn indirect_law_inverts_the_model_exactly() {
 
 #[test]
 fn indirect_regulator_quintic_and_cubic() {
-    let q = quintic();
-    let c = cubic();
-    let tq = simulate(&indirect(q), rest(), 1500);
-    let tc = simulate(&indirect(c), rest(), 1500);
-    assert!(tq.diverged_at.is_none() && tc.diverged_at.is_none());
-    let eq = max_output_error_deg(&tq, &q, 0.0, 1.0);
-    let ec = max_output_error_deg(&tc, &c, 0.0, 1.0);
+    let tq = shipped::run(&shipped::scenario(INDIRECT_QUINTIC));
+    let tc = shipped::run(&shipped::scenario(INDIRECT_CUBIC));
+    assert!(!tq.diverged && !tc.diverged);
+    let eq = max_output_error_deg(&tq, 0.0, 1.0);
+    let ec = max_output_error_deg(&tc, 0.0, 1.0);
     let dq = max_deflection_deg(&tq, 0.0, 1.5);
     let dc = max_deflection_deg(&tc, 0.0, 1.5);
-    let late = max_output_error_deg(&tq, &q, 0.2, 1.0);
+    let late = max_output_error_deg(&tq, 0.2, 1.0);
     println!("indirect quintic: max |e| = {eq:.4}° (paper ≈ 0.15°), after 0.2 s {late:.5}°, max |δ| = {dq:.3}° (paper ≈ 2.5°)");
     println!("indirect cubic:   max |e| = {ec:.4}° = {:.2}× quintic (paper ≈ 6×), max |δ| = {dc:.3}° ({:.2}× quintic, paper ≈ 2×)", ec / eq, dc / dq);
     assert!((0.05..=0.3).contains(&eq), "quintic error {eq}°");
@@ -255,51 +233,21 @@ fn indirect_regulator_quintic_and_cubic() {
     assert!((1.5..=3.0).contains(&dq), "quintic max deflection {dq}°");
 }
 
-fn direct(reference: Polynomial<f64, 1>) -> DirectRegulator<f64, Polynomial<f64, 1>> {
-    DirectRegulator::new(
-        &arm(),
-        reference,
-        &Poles::de_luca_lanari_ulivi(),
-        TorqueLimits::unlimited(),
-    )
-    .expect("valid direct regulator")
-}
-
-fn mixed(reference: Polynomial<f64, 1>) -> MixedRegulator<f64, Polynomial<f64, 1>> {
-    MixedRegulator::new(
-        &arm(),
-        reference,
-        &Poles::de_luca_lanari_ulivi(),
-        TorqueLimits::unlimited(),
-    )
-    .expect("valid mixed regulator")
-}
-
-fn linear(reference: Polynomial<f64, 1>) -> LinearRegulator<f64, Polynomial<f64, 1>> {
-    LinearRegulator::new(
-        &arm(),
-        reference,
-        &Poles::de_luca_lanari_ulivi(),
-        TorqueLimits::unlimited(),
-    )
-    .expect("valid linear regulator")
-}
-
 #[test]
 fn direct_mixed_and_linear_regulators_track_the_quintic() {
-    let q = quintic();
     let runs = [
-        ("indirect", simulate(&indirect(q), rest(), 1500)),
-        ("direct", simulate(&direct(q), rest(), 1500)),
-        ("mixed", simulate(&mixed(q), rest(), 1500)),
-        ("linear", simulate(&linear(q), rest(), 1500)),
-    ];
+        ("indirect", INDIRECT_QUINTIC),
+        ("direct", DIRECT),
+        ("mixed", MIXED),
+        ("linear", LINEAR),
+    ]
+    .map(|(name, scenario)| (name, shipped::run(&shipped::scenario(scenario))));
     let mut figures = Vec::new();
     for (name, tr) in &runs {
-        assert!(tr.diverged_at.is_none(), "{name} diverged");
-        let e = max_output_error_deg(tr, &q, 0.0, 1.0);
-        let late = max_output_error_deg(tr, &q, 0.2, 1.0);
-        let after = max_output_error_deg(tr, &q, 1.3, 1.5);
+        assert!(!tr.diverged, "{name} diverged");
+        let e = max_output_error_deg(tr, 0.0, 1.0);
+        let late = max_output_error_deg(tr, 0.2, 1.0);
+        let after = max_output_error_deg(tr, 1.3, 1.5);
         let d = max_deflection_deg(tr, 0.0, 1.5);
         println!("{name:9} quintic: max |e| [0,1] = {e:.4}°, [0.2,1] = {late:.5}°, [1.3,1.5] = {after:.5}°, max |δ| = {d:.3}°");
         figures.push((e, late, d));
@@ -357,48 +305,27 @@ fn third_order_expansion_has_34_nonzero_cubic_terms_and_reduces_the_eq25_residua
     }
 }
 
-fn simulate_at<L>(
-    law: &L,
-    start: State<f64, 2>,
-    period_s: f64,
-    seconds: f64,
-) -> Trace<f64, 2, 1, RegulatorTerms<f64>>
-where
-    L: ControlLaw<f64, 1, Sensors = ArmSensors<f64>, Terms = RegulatorTerms<f64>>,
-{
-    run(
-        &arm(),
-        law,
-        |_, s| ArmSensors::from_state(s),
-        start,
-        LoopTiming {
-            control_period_s: period_s,
-            substeps: 1,
-            method: Method::Rk4,
-            steps: (seconds / period_s).round() as usize,
-        },
-    )
-}
-
 #[test]
 fn during_the_motion_only_the_nonlinear_regulators_track_exactly() {
     // Seed 002 Fig. 12: equal peak transients, but between 0.2 and 1 s "perfect tracking only
     // for the nonlinear regulator". Window [0.4, 1] s, after the e^{-20 t} start transient.
-    let q = quintic();
+    // At the scenarios' 1 kHz and at 10 kHz.
+    let at_rate = |name: &str, rate_hz: f64| {
+        let mut s = shipped::scenario(name);
+        s.control_rate_hz = rate_hz;
+        s
+    };
     let mut at = Vec::new();
-    for period in [1e-3, 1e-4] {
-        let w = |tr: &Trace<f64, 2, 1, RegulatorTerms<f64>>| max_output_error_deg(tr, &q, 0.4, 1.0);
-        let e_dir = w(&simulate_at(&direct(q), rest(), period, 1.0));
-        let e_ind = w(&simulate_at(&indirect(q), rest(), period, 1.0));
-        let e_mix = w(&simulate_at(&mixed(q), rest(), period, 1.0));
-        let e_lin = w(&simulate_at(&linear(q), rest(), period, 1.0));
-        let first = ReferenceDeformation::first_order(&model());
-        let e_first = w(&simulate_at(
-            &direct(q).with_deformation(first),
-            rest(),
-            period,
-            1.0,
-        ));
+    for rate_hz in [1e3, 1e4] {
+        let period = 1.0 / rate_hz;
+        let w = |s: &Scenario| max_output_error_deg(&shipped::run(s), 0.4, 1.0);
+        let e_dir = w(&at_rate(DIRECT, rate_hz));
+        let e_ind = w(&at_rate(INDIRECT_QUINTIC, rate_hz));
+        let e_mix = w(&at_rate(MIXED, rate_hz));
+        let e_lin = w(&at_rate(LINEAR, rate_hz));
+        let mut first = at_rate(DIRECT, rate_hz);
+        regulator_spec_mut(&mut first).deformation = DeformationOrder::FirstOrder;
+        let e_first = w(&first);
         println!("control period {period:e} s, max |e| on [0.4, 1] s: direct {e_dir:.2e}°, indirect {e_ind:.2e}°, mixed {e_mix:.2e}°, direct with first-order δ_d {e_first:.2e}°, linear {e_lin:.2e}°");
         at.push((e_dir, e_ind, e_mix, e_lin, e_first));
     }
@@ -428,14 +355,17 @@ fn during_the_motion_only_the_nonlinear_regulators_track_exactly() {
 
 #[test]
 fn mixed_regulator_recovers_a_9_degree_initial_output_error() {
-    let q = quintic();
-    for sign in [1.0, -1.0] {
-        let start = State::new(Vector2::new(sign * 9.0 / DEG, 0.0), Vector2::zeros());
-        let tr = simulate(&mixed(q), start, 1500);
-        assert!(tr.diverged_at.is_none());
-        let e0 = max_output_error_deg(&tr, &q, 0.0, 0.0);
-        let late = max_output_error_deg(&tr, &q, 0.3, 1.0);
-        let peak_u = tr.torque.iter().map(|u| u[0].abs()).fold(0.0, f64::max);
+    // The shipped start θ(0) = +9° and its mirror image.
+    let plus = shipped::scenario(MIXED_9DEG);
+    let mut minus = plus.clone();
+    let q0 = minus.initial_state.q.as_mut().expect("a start state");
+    q0[0] = -q0[0];
+    for (sign, s) in [(1.0, &plus), (-1.0, &minus)] {
+        let tr = shipped::run(s);
+        assert!(!tr.diverged);
+        let e0 = max_output_error_deg(&tr, 0.0, 0.0);
+        let late = max_output_error_deg(&tr, 0.3, 1.0);
+        let peak_u = tr.metrics.peak_torque;
         println!("mixed, y(0) − y_d(0) = {:+.1}°: max |e| on [0.3, 1] s = {late:.4}°, peak |u| = {peak_u:.2} N m", sign * e0);
         assert_close("initial error", e0, 9.0, 1e-9, 1.0);
         assert!(late < 0.1, "error after 0.3 s: {late}°");
@@ -444,35 +374,38 @@ fn mixed_regulator_recovers_a_9_degree_initial_output_error() {
 
 #[test]
 fn inversion_law_lets_the_deflection_run_away_the_regulators_do_not() {
-    let q = quintic();
-    // Output error gains of eq. 37: ë = F̃₂ė + F̃₁e with poles −20 ± 30i.
-    let inversion =
-        InversionLaw::new(&arm(), q, -1300.0, -40.0, TorqueLimits::unlimited()).expect("valid");
-    // A mismatched initial deflection, output on the reference: y(0) = θ + δ/2 = 0.
-    let d0 = 0.5 / DEG;
-    let start = State::new(Vector2::new(-0.5 * d0, d0), Vector2::zeros());
-    for (name, start) in [("δ(0) = 0.5°", start), ("rest", rest())] {
-        let tr = simulate(&inversion, start, 2000);
+    // Eq. 37 (output error poles −20 ± 30i) from a mismatched initial deflection with the
+    // output on the reference, y(0) = θ + δ/2 = 0, δ(0) = 0.5° (the shipped start), and from
+    // rest.
+    let inversion = shipped::scenario(INVERSION);
+    let mut from_rest = inversion.clone();
+    from_rest.initial_state = InitialState::default();
+    for (name, s) in [("δ(0) = 0.5°", &inversion), ("rest", &from_rest)] {
+        let tr = shipped::run(s);
         let peak = max_deflection_deg(&tr, 0.0, 2.0);
-        let e = max_output_error_deg(&tr, &q, 0.0, tr.t.last().copied().unwrap_or(0.0).min(0.05));
+        let e = max_output_error_deg(&tr, 0.0, tr.t.last().copied().unwrap_or(0.0).min(0.05));
         println!("inversion (eq. 37) from {name}: diverged at {:?} s, max |δ| = {peak:.3e}°, max |e| over the first 50 ms = {e:.2e}°", tr.diverged_at);
-        assert!(
-            tr.diverged_at.is_some() || peak > 45.0,
-            "{name}: max |δ| {peak}°"
-        );
+        assert!(tr.diverged || peak > 45.0, "{name}: max |δ| {peak}°");
     }
+    // The regulators' scenarios from the inversion's start, over its duration.
     let trs = [
-        ("indirect", simulate(&indirect(q), start, 2000)),
-        ("direct", simulate(&direct(q), start, 2000)),
-        ("mixed", simulate(&mixed(q), start, 2000)),
-        ("linear", simulate(&linear(q), start, 2000)),
-    ];
+        ("indirect", INDIRECT_QUINTIC),
+        ("direct", DIRECT),
+        ("mixed", MIXED),
+        ("linear", LINEAR),
+    ]
+    .map(|(name, scenario)| {
+        let mut s = shipped::scenario(scenario);
+        s.initial_state = inversion.initial_state.clone();
+        s.duration_s = inversion.duration_s;
+        (name, shipped::run(&s))
+    });
     for (name, tr) in &trs {
         let peak = max_deflection_deg(tr, 0.0, 2.0);
         let tail = max_deflection_deg(tr, 1.8, 2.0);
         println!("{name} from δ(0) = 0.5°: max |δ| = {peak:.3}°, on [1.8, 2] s {tail:.2e}°");
         assert!(
-            tr.diverged_at.is_none() && peak < 3.0 && tail < 0.01,
+            !tr.diverged && peak < 3.0 && tail < 0.01,
             "{name}: {peak}° / {tail}°"
         );
     }
