@@ -29,11 +29,14 @@ pub mod inputs;
 pub mod metrics;
 mod record;
 pub mod reference;
+mod run;
 pub mod result;
 pub mod scenario;
 pub mod sensors;
 pub mod setup;
+pub mod shapes;
 pub mod shipped;
+pub mod simulator;
 
 pub use api::{simulate, simulate_json, simulate_toml, simulate_value, validate};
 pub use result::{FlexarmError, Metrics, ScenarioError, SimResult, SimulationError, Table};

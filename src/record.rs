@@ -3,21 +3,18 @@
 //! the loop, then the metrics.
 
 use crate::families::{Experiment, Visit};
-use crate::sensors::{Noise, SensorChannels};
+use crate::run::{f64_of, Run, Stop};
+use crate::sensors::SensorChannels;
 use crate::setup::Setup;
 use crate::{metrics, ScenarioError, SimResult, Table};
 use flex_ctrl::{ControlLaw, NamedTerms};
 use flex_dyn::nalgebra::RealField;
-use flex_dyn::Plant;
+use flex_dyn::{Plant, TimeInput};
 use std::collections::BTreeMap;
 
 /// The [`Visit`] that runs and records (the `simulate` path).
 pub(crate) struct Record<'a> {
     pub setup: &'a Setup,
-}
-
-fn f64_of<T: RealField + Copy>(x: T) -> f64 {
-    x.to_subset().unwrap_or(f64::NAN)
 }
 
 fn row<'a, T: RealField + Copy>(buf: &'a mut Vec<f64>, xs: &[T]) -> &'a [f64] {
@@ -34,16 +31,12 @@ impl<T: RealField + Copy> Visit<T> for Record<'_> {
         e: Experiment<T, P, L, N, U, Y>,
     ) -> Self::Output
     where
-        P: Plant<T, N, U> + 'static,
-        L: ControlLaw<T, U> + 'static,
-        L::Sensors: SensorChannels<T>,
+        P: Plant<T, N, U> + Send + 'static,
+        L: ControlLaw<T, U> + Send + 'static,
+        L::Sensors: SensorChannels<T> + Send,
+        L::State: Send,
     {
-        use flex_ctrl::trajectory::Trajectory;
         let setup = self.setup;
-        let mut noise = match &setup.sensors {
-            Some(spec) => Some(Noise::new(spec, L::Sensors::CHANNELS, e.law_kind)?),
-            None => None,
-        };
         let rows = setup.samples();
         let mut r = SimResult {
             t: Vec::with_capacity(rows),
@@ -54,59 +47,51 @@ impl<T: RealField + Copy> Visit<T> for Record<'_> {
             reference: Table::with_capacity(Y, rows),
             error: Table::with_capacity(Y, rows),
             energy: Vec::with_capacity(rows),
-            coordinate_names: e.coordinate_names,
+            coordinate_names: e.coordinate_names.clone(),
             ..SimResult::default()
         };
+        let mut run = Run::new(e, setup)?;
+        let with_input = run.lp.input.active();
         let mut terms: Vec<(&'static str, Table)> = Vec::new();
         let mut buf = Vec::with_capacity(N.max(U).max(Y));
-        let mut lp = e.closed_loop;
         let mut last: Option<f64> = None;
-        let mut stopped_at: Option<f64> = None;
+        let mut stopped: Option<(f64, Stop)> = None;
         for _ in 0..rows {
-            let t = lp.time_s();
-            let mut sensors = lp.sensors();
-            if let Some(n) = noise.as_mut() {
-                n.apply(&mut sensors);
-            }
-            let out = lp.control(&sensors);
-            let y = (e.output)(&lp.plant, &lp.state);
-            let yr = e.reference.sample(t).position();
-            let err = yr - y;
-            let energy = f64_of(lp.plant.total_energy(&lp.state));
-            // A sample whose torque, output, reference, error or energy is not finite is not
-            // recorded: the run ends there, diverged, at the last recorded sample.
-            let ok = out.torque.iter().all(|u| u.is_finite())
-                && energy.is_finite()
-                && y.iter()
-                    .chain(yr.iter())
-                    .chain(err.iter())
-                    .all(|x| x.is_finite());
-            let tf = f64_of(t);
-            if !ok {
-                stopped_at = Some(last.unwrap_or(tf));
-                break;
-            }
+            let smp = match run.sample(None) {
+                Ok(smp) => smp,
+                // The sample is not recorded: the run ends at the last recorded one.
+                Err(stop) => {
+                    stopped = Some((last.unwrap_or(f64_of(run.lp.time_s())), stop));
+                    break;
+                }
+            };
+            let tf = f64_of(smp.t);
             r.t.push(tf);
-            r.q.push_row(row(&mut buf, lp.state.q.as_slice()));
-            r.qd.push_row(row(&mut buf, lp.state.qd.as_slice()));
-            r.u.push_row(row(&mut buf, out.torque.as_slice()));
-            r.tip.push_row(row(&mut buf, y.as_slice()));
-            r.reference.push_row(row(&mut buf, yr.as_slice()));
-            r.error.push_row(row(&mut buf, err.as_slice()));
-            r.energy.push(energy);
-            record_terms(&mut terms, rows, out.unsaturated.as_slice(), &out.terms);
+            r.q.push_row(row(&mut buf, run.lp.state.q.as_slice()));
+            r.qd.push_row(row(&mut buf, run.lp.state.qd.as_slice()));
+            r.u.push_row(row(&mut buf, smp.applied.as_slice()));
+            r.tip.push_row(row(&mut buf, smp.y.as_slice()));
+            r.reference.push_row(row(&mut buf, smp.yr.as_slice()));
+            r.error.push_row(row(&mut buf, smp.e.as_slice()));
+            r.energy.push(smp.energy);
+            if let Some(out) = &smp.law {
+                record_terms(&mut terms, rows, out.unsaturated.as_slice(), &out.terms);
+            }
+            if with_input {
+                let input = smp.applied - smp.held;
+                record_term(&mut terms, rows, "time_input", input.as_slice());
+            }
             last = Some(tf);
-            if lp.advance(&out.torque).is_err() {
-                stopped_at = Some(tf);
+            if let Err(stop) = run.advance(&smp.held) {
+                stopped = Some((tf, stop));
                 break;
             }
         }
-        r.diverged = stopped_at.is_some();
-        r.diverged_at = if r.diverged {
-            r.t.last().copied().or(stopped_at)
-        } else {
-            None
-        };
+        r.diverged = stopped.is_some();
+        if let Some((at, stop)) = stopped {
+            r.diverged_at = r.t.last().copied().or(Some(at));
+            r.diverged_reason = Some(stop.describe());
+        }
         r.terms = terms
             .into_iter()
             .map(|(k, v)| (k.to_string(), v))
@@ -121,6 +106,23 @@ impl<T: RealField + Copy> Visit<T> for Record<'_> {
             r.diverged,
         );
         Ok(r)
+    }
+}
+
+/// Appends one named term (a table per name, created at the first sample).
+fn record_term<T: RealField + Copy>(
+    terms: &mut Vec<(&'static str, Table)>,
+    rows: usize,
+    name: &'static str,
+    values: &[T],
+) {
+    match terms.iter_mut().find(|(n, _)| *n == name) {
+        Some((_, table)) => table.data.extend(values.iter().map(|x| f64_of(*x))),
+        None => {
+            let mut table = Table::with_capacity(values.len(), rows);
+            table.data.extend(values.iter().map(|x| f64_of(*x)));
+            terms.push((name, table));
+        }
     }
 }
 

@@ -93,6 +93,9 @@ pub struct SimResult {
     /// When diverged: the time of the last finite sample, or the start time if even the first
     /// sample could not be computed (arrays then empty).
     pub diverged_at: Option<f64>,
+    /// When diverged: why (the torque, a recorded value or the integration not finite, or the
+    /// state beyond `metrics.divergence_bound`, naming the coordinate).
+    pub diverged_reason: Option<String>,
 }
 
 /// A scenario that cannot be run as written: `path` names the field (`plant.links[1].length_m`),

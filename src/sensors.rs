@@ -13,7 +13,7 @@ use flex_dyn::nalgebra::RealField;
 use flex_dyn::random::SplitMix64;
 
 /// A law's sensor readings as named channels, for noise and quantization.
-pub trait SensorChannels<T> {
+pub trait SensorChannels<T>: Clone {
     /// Channel names, in the order noise is drawn.
     const CHANNELS: &'static [&'static str];
     /// The values of channel `i` (empty for an unknown index).

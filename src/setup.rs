@@ -79,6 +79,8 @@ pub struct Setup {
     pub band: Option<f64>,
     /// Seeded sensor noise and quantization.
     pub sensors: Option<SensorSpec>,
+    /// |qᵢ|, |q̇ᵢ| beyond which a run is flagged as diverged.
+    pub divergence_bound: f64,
 }
 
 impl Setup {
@@ -105,11 +107,13 @@ impl Setup {
                 format!("must be at least one control period (1/{rate} s), got {d}"),
             ));
         }
-        if periods_f + 1.0 > MAX_SAMPLES as f64 {
+        // A run of n periods records n + 1 samples (t = 0 and the end of each period).
+        let samples_f = periods_f + 1.0;
+        if samples_f > MAX_SAMPLES as f64 {
             return Err(err(
                 "duration_s",
                 format!(
-                    "{d} s at {rate} Hz gives {periods_f} samples, more than the cap of {MAX_SAMPLES}"
+                    "{d} s at {rate} Hz gives {samples_f} samples, more than the cap of {MAX_SAMPLES}"
                 ),
             ));
         }
@@ -127,6 +131,13 @@ impl Setup {
                 ));
             }
         }
+        let bound = s.metrics.divergence_bound.unwrap_or(DEFAULT_DIVERGENCE_BOUND);
+        if bound.is_nan() || bound <= 0.0 {
+            return Err(err(
+                "metrics.divergence_bound",
+                format!("must be > 0 (inf turns the bound off), got {bound}"),
+            ));
+        }
         Ok(Self {
             period_s: 1.0 / rate,
             periods: periods_f as usize,
@@ -138,6 +149,7 @@ impl Setup {
             },
             band: s.metrics.settling_band,
             sensors: s.sensors.clone(),
+            divergence_bound: bound,
         })
     }
 

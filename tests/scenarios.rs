@@ -441,31 +441,44 @@ fn reproduces(what: &str, got: f64, noted: f64, tol: f64) {
 
 #[test]
 fn taghirad_khosravi_rigid_law_alone_error_grows_without_bound() {
-    // Seed 004 Fig. 2 / Fig. 5: u₀ alone on the nominal plant, both u₀.
+    // Seed 004 Fig. 2 / Fig. 5: u₀ alone on the nominal plant, both u₀. The error grows by
+    // more than 100× every second until the state passes `metrics.divergence_bound` (1e6 rad
+    // by default), where the run stops, flagged diverged with the reason.
     for name in [
         "taghirad_khosravi_rigid_computed_torque",
         "taghirad_khosravi_rigid_pid",
     ] {
         let r = run(name);
-        let mut per_second = [0.0f64; 10];
-        for (k, t) in
-            r.t.iter()
-                .enumerate()
-                .take_while(|(_, t)| **t < 10.0 - 1e-9)
-        {
-            let s = (*t as usize).min(9);
-            per_second[s] = per_second[s].max(r.error.row(k)[0].abs());
+        let at = r.diverged_at.unwrap_or(f64::NAN);
+        let reason = r.diverged_reason.clone().unwrap_or_default();
+        // max |e| over each tenth of a second up to the divergence.
+        let tenths = (at * 10.0).floor() as usize;
+        let mut per_tenth = vec![0.0f64; tenths];
+        for (k, t) in r.t.iter().enumerate() {
+            if let Some(slot) = per_tenth.get_mut((*t * 10.0) as usize) {
+                *slot = slot.max(r.error.row(k)[0].abs());
+            }
         }
-        println!(
-            "{name}: diverged {}, max |e| per second {per_second:.2?}",
-            r.diverged
+        println!("{name}: diverged at {at} s ({reason}), max |e| per 0.1 s {per_tenth:.2?}");
+        assert!(r.diverged, "{name}: not flagged");
+        assert!(
+            reason.contains("divergence_bound"),
+            "{name}: diverged for another reason: {reason}"
         );
-        assert!(!r.diverged, "{name}: state went non-finite within 10 s");
-        for w in per_second.windows(2) {
-            assert!(w[1] > 100.0 * w[0], "{name}: not growing: {per_second:?}");
+        assert!((0.5..10.0).contains(&at), "{name}: diverged at {at} s");
+        // Unstable, not a slow drift: the error grows over every tenth of a second after the
+        // first, by orders of magnitude over the run.
+        for w in per_tenth[1..].windows(2) {
+            assert!(w[1] > w[0], "{name}: not growing: {per_tenth:.2?}");
         }
-        assert!(per_second[9] > 1e30, "{name}: {per_second:?}");
-        assert!(r.metrics.max_error > 1e30 && r.metrics.settling_time.is_none());
+        assert!(
+            per_tenth[tenths - 1] > 1e2 * per_tenth[1],
+            "{name}: {per_tenth:.2?}"
+        );
+        // The last recorded state is within the bound, the next one is not.
+        let last = r.q.row(r.t.len() - 1);
+        assert!(last.iter().all(|x| x.abs() <= 1e6), "{name}: {last:?}");
+        assert!(r.metrics.settling_time.is_none());
     }
 }
 

@@ -1,6 +1,11 @@
 //! `flexarm run <scenario.toml|.json> [--out result.json]`: runs a scenario and writes the
 //! `SimResult` as JSON (serde_json writes every f64 in shortest round-trip form, so another
 //! front end can compare bit for bit). Without `--out`, prints the metrics.
+//!
+//! The output is strict JSON: a non-finite number (a metric that overflowed f64, `inf`) is
+//! written `null` — serde_json's documented mapping of NaN and ±∞ — never `Infinity` or
+//! `NaN`, which JSON does not have (`tests/cli_json.rs`). The arrays are always finite (a run
+//! stops at its last finite sample).
 
 use std::process::ExitCode;
 

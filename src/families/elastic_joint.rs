@@ -433,7 +433,7 @@ fn laws<T, R, V, const L: usize, const N: usize>(
 ) -> Result<V::Output, ScenarioError>
 where
     T: RealField + Copy,
-    R: RigidLinks<T, L> + Clone + 'static,
+    R: RigidLinks<T, L> + Clone + Send + 'static,
     V: Visit<T>,
 {
     let model = ControllerModel::from_robot(model);

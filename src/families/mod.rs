@@ -53,9 +53,10 @@ pub trait Visit<T: RealField + Copy> {
         experiment: Experiment<T, P, L, N, U, Y>,
     ) -> Self::Output
     where
-        P: Plant<T, N, U> + 'static,
-        L: ControlLaw<T, U> + 'static,
-        L::Sensors: SensorChannels<T>;
+        P: Plant<T, N, U> + Send + 'static,
+        L: ControlLaw<T, U> + Send + 'static,
+        L::Sensors: SensorChannels<T> + Send,
+        L::State: Send;
 }
 
 /// Builds the experiment of `s` (timing `setup`, from [`Setup::new`]) in the scalar `T` and
@@ -120,7 +121,7 @@ pub(crate) fn open_loop<T, P, V, const N: usize, const U: usize, const Y: usize>
 ) -> Result<V::Output, ScenarioError>
 where
     T: RealField + Copy,
-    P: Plant<T, N, U> + 'static,
+    P: Plant<T, N, U> + Send + 'static,
     V: Visit<T>,
 {
     let x0 = start::<T, N>(s)?;

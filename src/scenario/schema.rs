@@ -24,6 +24,9 @@ pub use crate::families::two_segment::{
 };
 pub use crate::inputs::{ChirpSpacing, DisturbanceSpec, OpenLoopSpec, SignalSpec};
 
+/// The default of `metrics.divergence_bound`.
+pub const DEFAULT_DIVERGENCE_BOUND: f64 = 1e6;
+
 /// One simulation: plant, controller, reference, timing, sensors. See `docs/scenarios.md`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Scenario {
@@ -160,6 +163,11 @@ pub struct MetricsSpec {
     /// Settling band on |e| (output units); default 2 % of the largest |e| of the run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub settling_band: Option<f64>,
+    /// A run whose state leaves |qᵢ|, |q̇ᵢ| ≤ this bound (rad, m, rad/s, m/s) is flagged as
+    /// diverged there (default [`DEFAULT_DIVERGENCE_BOUND`]): no arm turns a million radians or
+    /// moves a tip at a thousand km/s, and a run past it is numerically blown up, not finished.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub divergence_bound: Option<f64>,
 }
 
 // ------------------------------------------------------------------------------------ plant
