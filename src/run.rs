@@ -3,14 +3,13 @@
 //! steppable [`crate::simulator`], so stepping one period at a time gives the numbers a whole
 //! run records, bit for bit.
 
-use crate::families::{Experiment, Sense};
-use crate::inputs::InputSignal;
+use crate::families::{Experiment, ScenarioLoop};
 use crate::reference::Reference;
 use crate::sensors::{Noise, SensorChannels};
 use crate::setup::Setup;
 use crate::ScenarioError;
 use flex_ctrl::trajectory::Trajectory;
-use flex_ctrl::{ClosedLoop, ControlLaw, Output};
+use flex_ctrl::{ControlLaw, Output};
 use flex_dyn::nalgebra::{RealField, SVector};
 use flex_dyn::{Plant, State};
 
@@ -85,7 +84,7 @@ where
     P: Plant<T, N, U>,
     L: ControlLaw<T, U>,
 {
-    pub lp: ClosedLoop<T, P, L, N, U, Sense<T, P, L, N, U>, InputSignal<T, U>>,
+    pub lp: ScenarioLoop<T, P, L, N, U>,
     pub output: fn(&P, &State<T, N>) -> SVector<T, Y>,
     pub reference: Reference<T, Y>,
     noise: Option<Noise>,

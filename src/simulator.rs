@@ -104,7 +104,10 @@ where
     }
     fn step_with(&mut self, u: &[f64]) -> Result<bool, String> {
         if u.len() != U {
-            return Err(format!("u: expected {U} torques (one per actuator), got {}", u.len()));
+            return Err(format!(
+                "u: expected {U} torques (one per actuator), got {}",
+                u.len()
+            ));
         }
         let held = SVector::<T, U>::from_fn(|i, _| crate::setup::c(u[i]));
         Ok(self.period(Some(held)))

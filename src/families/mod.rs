@@ -23,6 +23,11 @@ use flex_dyn::{Plant, State};
 pub type Sense<T, P, L, const N: usize, const U: usize> =
     flex_ctrl::closed_loop::Sense<T, P, <L as ControlLaw<T, U>>::Sensors, N>;
 
+/// The closed loop a scenario builds: its plant and law, read through a [`Sense`] function,
+/// with the scenario's time input.
+pub type ScenarioLoop<T, P, L, const N: usize, const U: usize> =
+    ClosedLoop<T, P, L, N, U, Sense<T, P, L, N, U>, InputSignal<T, U>>;
+
 /// A scenario's experiment, typed: the closed loop, what it controls and what it tracks.
 pub struct Experiment<T, P, L, const N: usize, const U: usize, const Y: usize>
 where
@@ -32,7 +37,7 @@ where
 {
     /// The closed loop at its start state, with the scenario's time input (open-loop signals,
     /// disturbance).
-    pub closed_loop: ClosedLoop<T, P, L, N, U, Sense<T, P, L, N, U>, InputSignal<T, U>>,
+    pub closed_loop: ScenarioLoop<T, P, L, N, U>,
     /// The controlled output (`SimResult::tip`) from the plant and its state.
     pub output: fn(&P, &State<T, N>) -> SVector<T, Y>,
     /// What the output tracks.
@@ -86,7 +91,7 @@ pub(crate) fn closed_loop<T, P, L, const N: usize, const U: usize>(
     law: L,
     sense: Sense<T, P, L, N, U>,
     start: State<T, N>,
-) -> Result<ClosedLoop<T, P, L, N, U, Sense<T, P, L, N, U>, InputSignal<T, U>>, ScenarioError>
+) -> Result<ScenarioLoop<T, P, L, N, U>, ScenarioError>
 where
     T: RealField + Copy,
     P: Plant<T, N, U>,

@@ -13,6 +13,9 @@
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+mod shapes;
+mod simulator;
+
 use flexarm::{FlexarmError, SimResult, Table};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
@@ -49,7 +52,7 @@ fn run_caught(text: &str, format: Format) -> Result<SimResult, FlexarmError> {
 }
 
 /// The Python exception for a Rust error, instantiated from `flexarm._errors`.
-fn to_py_err(py: Python<'_>, err: FlexarmError) -> PyErr {
+pub(crate) fn to_py_err(py: Python<'_>, err: FlexarmError) -> PyErr {
     let raised = (|| -> PyResult<PyErr> {
         let errors = py.import("flexarm._errors")?;
         let instance = match &err {
@@ -113,6 +116,7 @@ fn result_dict(py: Python<'_>, r: SimResult) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("metrics", m)?;
     d.set_item("diverged", r.diverged)?;
     d.set_item("diverged_at", r.diverged_at)?;
+    d.set_item("diverged_reason", r.diverged_reason)?;
     Ok(d)
 }
 
@@ -143,6 +147,8 @@ fn simulate_toml(py: Python<'_>, text: String) -> PyResult<Bound<'_, PyDict>> {
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_json, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(shapes::shapes, m)?)?;
+    m.add_class::<simulator::Simulator>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
