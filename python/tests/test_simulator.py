@@ -120,3 +120,32 @@ def test_open_loop_single_link_matches_scipy_dop853() -> None:
         held.append(sim.q.copy())
     held_err = np.abs(np.array(held) - sol.y[:2].T[1:]).max()
     assert held_err > 100 * err, (held_err, err)
+
+
+def test_step_n_releases_the_gil() -> None:
+    import threading
+    import time
+
+    sim = Simulator("deluca_siciliano_eq8")
+    ticks = 0
+    running = True
+
+    def tick() -> None:
+        nonlocal ticks
+        while running:
+            ticks += 1
+            time.sleep(0.0005)
+
+    thread = threading.Thread(target=tick)
+    t0 = time.perf_counter()
+    thread.start()
+    try:
+        sim.step(200_000)
+    finally:
+        elapsed = time.perf_counter() - t0
+        running = False
+        thread.join()
+    # The call takes a few tenths of a second (asserted, so the check below means something);
+    # a thread ticking every 0.5 ms keeps running through it only if the GIL is released.
+    assert elapsed > 0.1, elapsed
+    assert ticks >= 0.2 * elapsed / 0.0005, (ticks, elapsed)
