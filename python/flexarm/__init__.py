@@ -26,6 +26,7 @@ from ._core import (
     simulate_many,
 )
 from ._errors import FlexarmError, ScenarioError, SimulationError
+from .animation import animate, shapes
 from .plotting import plot
 
 __version__: str = _native.__version__
@@ -38,8 +39,10 @@ __all__ = [
     "ScenarioError",
     "SimulationError",
     "__version__",
+    "animate",
     "load_scenario",
     "plot",
+    "shapes",
     "shipped_scenarios",
     "shipped_scenarios_dir",
     "simulate",

@@ -75,6 +75,15 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
         plot(result, args.plot)
         print(f"plot written to {args.plot}", file=sys.stderr)
+    if args.animate:
+        from .animation import animate
+
+        try:
+            animate(result, args.animate, fps=args.fps, speed=args.speed, magnify=args.magnify)
+        except (ImportError, RuntimeError, ValueError) as e:
+            print(f"error: --animate {args.animate}: {e}", file=sys.stderr)
+            return 2
+        print(f"animation written to {args.animate}", file=sys.stderr)
     return 0
 
 
@@ -119,6 +128,13 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--plot", metavar="PNG", help="write the figure here")
     run.add_argument("--json", metavar="FILE", help="write metrics and divergence here")
     run.add_argument("--out", metavar="FILE", help="write the arrays (.npz or .csv)")
+    run.add_argument("--animate", metavar="MOVIE", help="write an animation of the arm here "
+                     "(.gif, or .mp4 with ffmpeg; needs flexarm[plot])")
+    run.add_argument("--fps", type=float, default=30.0, help="animation frames per second")
+    run.add_argument("--speed", type=float, default=1.0,
+                     help="animation speed, times real time")
+    run.add_argument("--magnify", type=float, default=1.0,
+                     help="draw the links' bending this many times larger")
     run.set_defaults(func=_cmd_run)
 
     lst = sub.add_parser("list", help="list the shipped scenarios")

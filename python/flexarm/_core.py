@@ -59,7 +59,9 @@ class Result:
     end; the arrays then stop at ``diverged_at``, the time of the last finite sample.
     ``terms`` holds what each part of the law did, one 2-D array per name (samples ×
     actuators or axes): ``unsaturated`` (the command before the actuator limits) and the law's
-    own terms (``proportional``, ``gravity``, ``fast``, …; flags as 0/1).
+    own terms (``proportional``, ``gravity``, ``fast``, …; flags as 0/1). ``scenario`` is the
+    scenario run, as a dict (set by :func:`simulate`, else ``None``): what :func:`flexarm.shapes`
+    and :func:`flexarm.animate` rebuild the plant from.
     """
 
     t: np.ndarray
@@ -76,8 +78,10 @@ class Result:
     diverged: bool
     diverged_at: Optional[float]
     name: str
+    scenario: Optional[Dict[str, Any]]
 
-    def __init__(self, raw: Mapping[str, Any], name: str = "") -> None:
+    def __init__(self, raw: Mapping[str, Any], name: str = "",
+                 scenario: Optional[Mapping[str, Any]] = None) -> None:
         for key in _ARRAYS:
             array = np.asarray(raw[key], dtype=np.float64)
             array.flags.writeable = False
@@ -92,6 +96,7 @@ class Result:
         self.diverged = bool(raw["diverged"])
         self.diverged_at = raw["diverged_at"]
         self.name = name
+        self.scenario = None if scenario is None else dict(scenario)
 
     def __repr__(self) -> str:
         if not self.diverged:
@@ -270,7 +275,8 @@ def simulate(scenario: Scenario) -> Result:
     """
     fmt, text, name = _read_source(scenario)
     raw = _native.simulate_json(text) if fmt == "json" else _native.simulate_toml(text)
-    return Result(raw, name=name)
+    return Result(raw, name=name,
+                  scenario=json.loads(text) if fmt == "json" else tomllib.loads(text))
 
 
 def load_scenario(path: Union[str, "os.PathLike[str]"]) -> Dict[str, Any]:
