@@ -30,23 +30,33 @@ fn open_loop(signal: Value, rate: f64, substeps: usize, integrator: &str) -> Val
 #[test]
 fn waveforms_follow_their_formulas() {
     let step = Waveform::step(0.5, -1.0, 2.0).unwrap();
-    assert_eq!((step.at(0.4999), step.at(0.5), step.at(3.0)), (-1.0, 2.0, 2.0));
+    assert_eq!(
+        (step.at(0.4999), step.at(0.5), step.at(3.0)),
+        (-1.0, 2.0, 2.0)
+    );
     // Linear chirp 1 -> 5 Hz over 2 s: phase 2π (f0 τ + (f1 − f0) τ²/(2T)).
     let lin = Waveform::chirp(1.5, 1.0, 5.0, 0.25, 2.0, 0.1, false).unwrap();
     for tau in [0.0, 0.3, 1.1, 1.9] {
         let phase = 2.0 * PI * (tau + 4.0 * tau * tau / 4.0);
         let want = 0.1 + 1.5 * phase.sin();
-        assert!((lin.at(0.25 + tau) - want).abs() < 1e-12, "linear chirp at τ = {tau}");
+        assert!(
+            (lin.at(0.25 + tau) - want).abs() < 1e-12,
+            "linear chirp at τ = {tau}"
+        );
     }
     assert_eq!(lin.at(0.2), 0.1);
     assert_eq!(lin.at(2.3), 0.1);
     // Logarithmic chirp: the instantaneous frequency dφ/dt/2π is f0 (f1/f0)^(τ/T).
     let log = Waveform::chirp(1.0, 2.0, 32.0, 0.0, 4.0, 0.0, true).unwrap();
-    let phase = |tau: f64| 2.0 * PI * 2.0 * 4.0 * ((16f64.ln() * tau / 4.0).exp() - 1.0) / 16f64.ln();
+    let phase =
+        |tau: f64| 2.0 * PI * 2.0 * 4.0 * ((16f64.ln() * tau / 4.0).exp() - 1.0) / 16f64.ln();
     for tau in [0.5, 2.0, 3.5] {
         let h = 1e-6;
         let f = (phase(tau + h) - phase(tau - h)) / (2.0 * h) / (2.0 * PI);
-        assert!((f / (2.0 * 16f64.powf(tau / 4.0)) - 1.0).abs() < 1e-6, "log chirp f at {tau}");
+        assert!(
+            (f / (2.0 * 16f64.powf(tau / 4.0)) - 1.0).abs() < 1e-6,
+            "log chirp f at {tau}"
+        );
         assert!((log.at(tau) - phase(tau).sin()).abs() < 1e-12);
     }
     let multi = Waveform::multisine(&[(1.0, 1.0, 0.0), (0.5, 3.0, 0.25)], -0.2).unwrap();
@@ -58,15 +68,21 @@ fn waveforms_follow_their_formulas() {
 #[test]
 fn invalid_waveforms_are_rejected_naming_the_field() {
     assert_eq!(
-        Waveform::<f64>::chirp(1.0, 0.0, 5.0, 0.0, 1.0, 0.0, false).unwrap_err().field,
+        Waveform::<f64>::chirp(1.0, 0.0, 5.0, 0.0, 1.0, 0.0, false)
+            .unwrap_err()
+            .field,
         "start_frequency_hz"
     );
     assert_eq!(
-        Waveform::<f64>::chirp(1.0, 2.0, 2.0, 0.0, 1.0, 0.0, true).unwrap_err().field,
+        Waveform::<f64>::chirp(1.0, 2.0, 2.0, 0.0, 1.0, 0.0, true)
+            .unwrap_err()
+            .field,
         "end_frequency_hz"
     );
     assert_eq!(
-        Waveform::<f64>::sinusoid(1.0, -1.0, 0.0, 0.0).unwrap_err().field,
+        Waveform::<f64>::sinusoid(1.0, -1.0, 0.0, 0.0)
+            .unwrap_err()
+            .field,
         "angular_frequency_rad_s"
     );
     let e = Waveform::<f64>::multisine(&[(1.0, 1.0, 0.0), (1.0, f64::NAN, 0.0)], 0.0).unwrap_err();
@@ -101,7 +117,10 @@ fn a_signal_is_evaluated_at_the_stage_times_fourth_order() {
     };
     let (e250, e125) = (coarse(250.0), coarse(125.0));
     let ratio = e125 / e250;
-    println!("chirp open loop: 1 kHz {:.3e}, 250 Hz {e250:.3e}, 125 Hz {e125:.3e}, ratio {ratio:.1}", at(1000.0));
+    println!(
+        "chirp open loop: 1 kHz {:.3e}, 250 Hz {e250:.3e}, 125 Hz {e125:.3e}, ratio {ratio:.1}",
+        at(1000.0)
+    );
     assert!((12.0..24.0).contains(&ratio), "not fourth order: {ratio}");
 }
 
@@ -122,8 +141,14 @@ fn the_imex_step_evaluates_the_signal_at_its_nodes() {
     let reference = run(scenario(256, "rk4"));
     let e2 = gap(&run(scenario(2, "imex_friction")), &reference);
     let e4 = gap(&run(scenario(4, "imex_friction")), &reference);
-    println!("IMEX open loop: 2 sub-steps {e2:.3e}, 4 sub-steps {e4:.3e}, ratio {:.1}", e2 / e4);
-    assert!(e2 / e4 > 10.0, "IMEX with a signal not fourth order: {e2:.3e} / {e4:.3e}");
+    println!(
+        "IMEX open loop: 2 sub-steps {e2:.3e}, 4 sub-steps {e4:.3e}, ratio {:.1}",
+        e2 / e4
+    );
+    assert!(
+        e2 / e4 > 10.0,
+        "IMEX with a signal not fourth order: {e2:.3e} / {e4:.3e}"
+    );
 }
 
 #[test]
@@ -135,7 +160,10 @@ fn a_disturbance_adds_to_the_law_and_zero_changes_nothing() {
     let mut zero = base.clone();
     zero["disturbance"] = json!({"signals": [{"kind": "constant", "value": 0.0}]});
     let zero = run(zero);
-    assert_eq!(plain.q.data, zero.q.data, "a zero disturbance moved the run");
+    assert_eq!(
+        plain.q.data, zero.q.data,
+        "a zero disturbance moved the run"
+    );
     let mut pushed = base;
     pushed["disturbance"] = json!({"signals": [{"kind": "step", "time_s": 5.0, "after": 20.0}]});
     let pushed = run(pushed);
@@ -154,7 +182,9 @@ fn a_disturbance_adds_to_the_law_and_zero_changes_nothing() {
 fn a_table_interpolates_and_a_csv_file_gives_the_same_run() {
     let table = json!({"kind": "table", "times_s": [0.0, 1.0, 2.0], "values": [0.0, 2.0, -1.0]});
     let r = run(open_loop(table, 1000.0, 1, "rk4"));
-    let at = |t: f64| r.u.row(r.t.iter().position(|x| (x - t).abs() < 1e-9).unwrap())[0];
+    let at = |t: f64| {
+        r.u.row(r.t.iter().position(|x| (x - t).abs() < 1e-9).unwrap())[0]
+    };
     assert!((at(0.25) - 0.5).abs() < 1e-12 && (at(1.5) - 0.5).abs() < 1e-12);
     assert_eq!(at(2.0), -1.0);
     let dir = std::env::temp_dir().join(format!("flexarm-inputs-{}", std::process::id()));
@@ -174,13 +204,30 @@ fn a_table_interpolates_and_a_csv_file_gives_the_same_run() {
 #[test]
 fn every_plant_runs_open_loop() {
     for (plant, n) in [
-        (json!({"kind": "flexible_arm", "preset": "de_luca_siciliano"}), 2),
-        (json!({"kind": "flexible_arm", "preset": "feliu_light_arm"}), 1),
-        (json!({"kind": "two_segment", "preset": "de_luca_lanari_ulivi"}), 1),
-        (json!({"kind": "single_link_elastic_joint", "preset": "nominal"}), 1),
-        (json!({"kind": "two_link_elastic_joint", "preset": "paper"}), 2),
+        (
+            json!({"kind": "flexible_arm", "preset": "de_luca_siciliano"}),
+            2,
+        ),
+        (
+            json!({"kind": "flexible_arm", "preset": "feliu_light_arm"}),
+            1,
+        ),
+        (
+            json!({"kind": "two_segment", "preset": "de_luca_lanari_ulivi"}),
+            1,
+        ),
+        (
+            json!({"kind": "single_link_elastic_joint", "preset": "nominal"}),
+            1,
+        ),
+        (
+            json!({"kind": "two_link_elastic_joint", "preset": "paper"}),
+            2,
+        ),
     ] {
-        let signals: Vec<Value> = (0..n).map(|_| json!({"kind": "constant", "value": 0.0})).collect();
+        let signals: Vec<Value> = (0..n)
+            .map(|_| json!({"kind": "constant", "value": 0.0}))
+            .collect();
         let free = run(json!({
             "plant": plant, "controller": {"kind": "open_loop", "signals": signals},
             "control_rate_hz": 1000.0, "duration_s": 0.5,
@@ -191,7 +238,10 @@ fn every_plant_runs_open_loop() {
         // hangs still; either way the energy does not grow (no input, no numerical gain).
         let e0 = free.energy[0];
         let e_max = free.energy.iter().cloned().fold(f64::MIN, f64::max);
-        assert!(e_max <= e0 + 1e-9 * e0.abs().max(1.0), "{plant}: {e0} -> {e_max}");
+        assert!(
+            e_max <= e0 + 1e-9 * e0.abs().max(1.0),
+            "{plant}: {e0} -> {e_max}"
+        );
     }
 }
 
@@ -199,22 +249,31 @@ fn every_plant_runs_open_loop() {
 fn signal_errors_name_their_path() {
     let one = |s: Value| open_loop(s, 1000.0, 1, "rk4");
     let mut two = one(json!({"kind": "constant", "value": 1.0}));
-    two["controller"]["signals"] = json!([{"kind": "constant", "value": 1.0}, {"kind": "constant", "value": 1.0}]);
+    two["controller"]["signals"] =
+        json!([{"kind": "constant", "value": 1.0}, {"kind": "constant", "value": 1.0}]);
     assert_eq!(error_path(two), "controller.signals");
     assert_eq!(
-        error_path(one(json!({"kind": "chirp", "amplitude": 1.0, "start_frequency_hz": -1.0,
-                              "end_frequency_hz": 2.0, "duration_s": 1.0}))),
+        error_path(one(
+            json!({"kind": "chirp", "amplitude": 1.0, "start_frequency_hz": -1.0,
+                              "end_frequency_hz": 2.0, "duration_s": 1.0})
+        )),
         "controller.signals[0].start_frequency_hz"
     );
     assert_eq!(
-        error_path(one(json!({"kind": "table", "times_s": [0.0, 2.0, 1.0], "values": [0.0, 1.0, 2.0]}))),
+        error_path(one(
+            json!({"kind": "table", "times_s": [0.0, 2.0, 1.0], "values": [0.0, 1.0, 2.0]})
+        )),
         "controller.signals[0].times_s[2]"
     );
     assert_eq!(
-        error_path(one(json!({"kind": "table", "file": "/nonexistent/flexarm.csv"}))),
+        error_path(one(
+            json!({"kind": "table", "file": "/nonexistent/flexarm.csv"})
+        )),
         "controller.signals[0].file"
     );
-    let mut d = flexarm::shipped::scenario("deluca_siciliano_eq8").unwrap().to_value();
+    let mut d = flexarm::shipped::scenario("deluca_siciliano_eq8")
+        .unwrap()
+        .to_value();
     d["disturbance"] = json!({"signals": [{"kind": "constant", "value": 1.0}]});
     assert_eq!(error_path(d), "disturbance.signals");
 }
