@@ -104,7 +104,11 @@ fn every_shipped_scenario_is_bit_identical_to_the_recorded_hashes() {
         let r = simulate_toml(&text).unwrap_or_else(|e| panic!("{name}: {e}"));
         now.insert(name, hashes(&r));
     }
-    assert!(now.len() >= 27, "only {} shipped scenarios found", now.len());
+    assert!(
+        now.len() >= 27,
+        "only {} shipped scenarios found",
+        now.len()
+    );
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join(TABLE);
     let render = |m: &BTreeMap<String, [u64; 3]>| {
         let mut s = String::from("# scenario\tfinal_state\tmetrics\trecord\n");
@@ -119,7 +123,10 @@ fn every_shipped_scenario_is_bit_identical_to_the_recorded_hashes() {
     }
     let held = std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("{TABLE}: {e}"));
     let mut want = BTreeMap::new();
-    for line in held.lines().filter(|l| !l.starts_with('#') && !l.is_empty()) {
+    for line in held
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.is_empty())
+    {
         let f: Vec<&str> = line.split('\t').collect();
         assert_eq!(f.len(), 4, "{TABLE}: bad line {line:?}");
         let h = |s: &str| u64::from_str_radix(s, 16).unwrap_or_else(|e| panic!("{s}: {e}"));
