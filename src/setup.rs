@@ -131,7 +131,10 @@ impl Setup {
                 ));
             }
         }
-        let bound = s.metrics.divergence_bound.unwrap_or(DEFAULT_DIVERGENCE_BOUND);
+        let bound = s
+            .metrics
+            .divergence_bound
+            .unwrap_or(DEFAULT_DIVERGENCE_BOUND);
         if bound.is_nan() || bound <= 0.0 {
             return Err(err(
                 "metrics.divergence_bound",
