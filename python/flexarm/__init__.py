@@ -5,7 +5,10 @@
 >>> result.q.shape, result.metrics.max_error           # doctest: +SKIP
 
 ``simulate`` takes a shipped scenario's name (``flexarm.shipped_scenarios()`` lists them), a
-path to a .toml/.json file, a dict, or TOML/JSON text.
+path to a .toml/.json file, or a dict (typed by ``flexarm.ScenarioDict``); TOML or JSON text
+goes through ``flexarm.from_toml(text)`` / ``flexarm.from_json(text)``, which return the dict.
+``pip install flexarm`` needs only numpy; plots and progress bars come with the plot extra,
+``pip install 'flexarm[plot]'``.
 
 The simulation runs in Rust (the ``flexarm`` crate) with the GIL released; results are numpy
 arrays. See :func:`simulate`, :func:`simulate_many`, :func:`load_scenario`,
@@ -19,6 +22,8 @@ from ._core import (
     Metrics,
     Result,
     Scenario,
+    from_json,
+    from_toml,
     load_scenario,
     shipped_scenarios,
     shipped_scenarios_dir,
@@ -28,6 +33,7 @@ from ._core import (
 from ._errors import FlexarmError, ScenarioError, SimulationError
 from .animation import animate, shapes
 from .plotting import plot
+from .scenario_types import ScenarioDict
 
 __version__: str = _native.__version__
 
@@ -36,10 +42,13 @@ __all__ = [
     "Metrics",
     "Result",
     "Scenario",
+    "ScenarioDict",
     "ScenarioError",
     "SimulationError",
     "__version__",
     "animate",
+    "from_json",
+    "from_toml",
     "load_scenario",
     "plot",
     "shapes",

@@ -1,36 +1,76 @@
-"""simulate, simulate_many, load_scenario and the Result they return."""
+"""simulate, simulate_many, load_scenario, from_toml / from_json and the Result they return."""
 
 from __future__ import annotations
 
 import concurrent.futures as cf
+import errno
 import importlib.resources
 import json
 import math
 import os
 import re
+import reprlib
+import secrets
+import stat
 import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Union
+from typing import (Any, Dict, Iterable, List, Mapping, Optional, Sequence, Set, Union,
+                    cast)
 
 import numpy as np
 
 from . import _native
 from ._errors import ScenarioError
+from .scenario_types import ScenarioDict
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover - exercised on 3.9/3.10 only
     import tomli as tomllib
 
-#: What :func:`simulate` accepts: a dict, a path to a .toml/.json file, the name of a shipped
-#: scenario (``"deluca_siciliano_eq30"``), or TOML/JSON text.
-Scenario = Union[Mapping[str, Any], str, "os.PathLike[str]"]
+#: What :func:`simulate` accepts: a scenario dict, a path (``str`` or ``os.PathLike``) to a
+#: .toml/.json file, or the name of a shipped scenario (``"deluca_siciliano_eq30"``). TOML or
+#: JSON text goes through :func:`from_toml` / :func:`from_json`, which return the dict.
+Scenario = Union[ScenarioDict, str, "os.PathLike[str]"]
 
-# A shipped scenario's name: one bare word (letters, digits, ``_``, ``-``). Such a string is
-# never a scenario as TOML (a key needs ``= value``) or JSON (a scenario is an object), so
-# reading it as a name takes nothing away from the text forms.
+# A shipped scenario's name: one bare word (letters, digits, ``_``, ``-``).
 _NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_-]*")
+
+#: The extra that brings the optional dependencies (matplotlib for plots, tqdm for progress).
+PLOT_EXTRA = "flexarm[plot]"
+
+
+def _optional(module: str, feature: str) -> Any:
+    """Import ``module`` (an optional dependency), else ImportError saying which extra to
+    install."""
+    import importlib
+
+    package = module.split(".")[0]
+    try:
+        return importlib.import_module(module)
+    except ImportError as e:
+        raise ImportError(
+            f"{feature} needs {package}, which flexarm does not install by default: "
+            f"pip install '{PLOT_EXTRA}'", name=package) from e
+
+
+def _finite_or_none(value: Any) -> Any:
+    """``value`` with every non-finite float replaced by ``None`` (JSON ``null``)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite_or_none(v) for v in value]
+    return value
+
+
+def to_json(value: Any, indent: Optional[int] = None) -> str:
+    """``json.dumps`` that writes strict JSON: a non-finite float (inf, NaN) becomes ``null``
+    rather than ``Infinity`` / ``NaN``, which are not JSON."""
+    return json.dumps(_finite_or_none(value), indent=indent, allow_nan=False)
+
 
 _ARRAYS = ("t", "q", "qd", "u", "tip", "reference", "error", "energy")
 
@@ -47,8 +87,89 @@ class Metrics:
     final_energy: float
 
     def to_dict(self) -> Dict[str, Optional[float]]:
-        """The metrics as a plain dict (JSON-ready)."""
-        return asdict(self)
+        """The metrics as a plain dict, JSON-ready: a non-finite value (a metric that
+        overflowed, ``inf``) is ``None``, written ``null`` — ``Infinity`` is not JSON."""
+        return cast(Dict[str, Optional[float]], _finite_or_none(asdict(self)))
+
+
+class _Staged:
+    """Output files written aside and moved into place together: all of them or none.
+
+    :meth:`target` gives the file to write for an output: a new hidden file next to it
+    (``.<name>.<random>.part``), renamed over the output when the ``with`` block ends without an
+    exception and removed when it raises — so a failed write (a full disk, a later output that
+    cannot be written) leaves nothing behind. An output that exists and is not a regular file (a
+    device such as ``/dev/null`` or ``/dev/stdout``, a FIFO) is written directly; a directory
+    raises ``IsADirectoryError``. Errors are ``OSError`` naming the output.
+    """
+
+    def __init__(self) -> None:
+        self._pending: List["tuple[Path, Path]"] = []
+
+    def __enter__(self) -> "_Staged":
+        return self
+
+    def __exit__(self, kind: Any, value: Any, traceback: Any) -> None:
+        if kind is not None:
+            self.discard()
+            return
+        try:
+            while self._pending:
+                part, final = self._pending[0]
+                os.replace(part, final)
+                self._pending.pop(0)
+        finally:
+            self.discard()
+
+    def discard(self) -> None:
+        for part, _ in self._pending:
+            try:
+                os.unlink(part)
+            except OSError:
+                pass
+        self._pending.clear()
+
+    @staticmethod
+    def check(out: Path) -> Optional[os.stat_result]:
+        """The output's stat (None when it does not exist yet); OSError naming ``out`` when it
+        is a directory or cannot be written."""
+        try:
+            info = os.stat(out)
+        except FileNotFoundError:
+            if not os.path.isdir(os.path.dirname(os.path.abspath(out))):
+                raise FileNotFoundError(errno.ENOENT, "No such directory to write into",
+                                        str(out)) from None
+            return None
+        except (OSError, ValueError) as e:
+            raise OSError(getattr(e, "errno", errno.EINVAL), getattr(e, "strerror", None)
+                          or str(e), str(out)) from None
+        if stat.S_ISDIR(info.st_mode):
+            raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR), str(out))
+        if not os.access(out, os.W_OK):
+            raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), str(out))
+        return info
+
+    def target(self, out: Path) -> Path:
+        final = Path(os.path.realpath(out)) if os.path.islink(out) else out
+        info = self.check(final)
+        if info is not None and not stat.S_ISREG(info.st_mode):
+            return final
+        for _ in range(100):
+            part = final.parent / f".{final.name[:64]}.{secrets.token_hex(4)}.part"
+            try:
+                fd = os.open(part, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+            except FileExistsError:
+                continue
+            except OSError as e:
+                raise OSError(e.errno, e.strerror, str(out)) from None
+            os.close(fd)
+            break
+        else:  # pragma: no cover - 100 collisions of 32 random bits
+            raise FileExistsError(errno.EEXIST, "no free temporary name", str(out))
+        self._pending.append((part, final))
+        if info is not None:
+            os.chmod(part, stat.S_IMODE(info.st_mode))
+        return part
 
 
 class Result:
@@ -77,6 +198,8 @@ class Result:
     metrics: Metrics
     diverged: bool
     diverged_at: Optional[float]
+    #: Why the run diverged (which check stopped it), or None.
+    diverged_reason: Optional[str]
     name: str
     scenario: Optional[Dict[str, Any]]
 
@@ -95,6 +218,7 @@ class Result:
         self.metrics = Metrics(**raw["metrics"])
         self.diverged = bool(raw["diverged"])
         self.diverged_at = raw["diverged_at"]
+        self.diverged_reason = raw.get("diverged_reason")
         self.name = name
         self.scenario = None if scenario is None else dict(scenario)
 
@@ -116,7 +240,8 @@ class Result:
         return {key: getattr(self, key) for key in _ARRAYS}
 
     def summary(self) -> Dict[str, Any]:
-        """Metrics, divergence and size, JSON-ready."""
+        """Metrics, divergence and size, JSON-ready (non-finite numbers as ``None``, see
+        :meth:`Metrics.to_dict`)."""
         return {
             "name": self.name,
             "samples": int(len(self.t)),
@@ -124,27 +249,38 @@ class Result:
             "coordinate_names": self.coordinate_names,
             "metrics": self.metrics.to_dict(),
             "diverged": self.diverged,
-            "diverged_at": self.diverged_at,
+            "diverged_at": _finite_or_none(self.diverged_at),
+            "diverged_reason": self.diverged_reason,
         }
 
     def save(self, path: Union[str, "os.PathLike[str]"]) -> Path:
-        """Write the result to ``.npz`` (arrays + metrics) or ``.csv`` (one row per sample)."""
+        """Write the result to ``path``, by its suffix (any case): ``.npz`` (arrays, terms and
+        the summary as JSON) or ``.csv`` (one row per sample); return ``Path(path)``, the file
+        written. The file appears whole or not at all (written aside, then renamed)."""
         out = Path(path)
-        suffix = out.suffix.lower()
-        if suffix == ".npz":
+        fmt = out.suffix.lower()
+        if fmt not in (".npz", ".csv"):
+            raise ValueError(f"save: unknown format {out.suffix!r} of {str(out)!r} "
+                             "(use .npz or .csv)")
+        with _Staged() as staged:
+            self._write(staged.target(out), fmt)
+        return out
+
+    def _write(self, file: Path, fmt: str) -> None:
+        if fmt == ".npz":
             payload: Dict[str, Any] = dict(self.arrays())
             payload.update({f"terms/{k}": v for k, v in self.terms.items()})
             payload["coordinate_names"] = np.array(self.coordinate_names, dtype=str)
-            payload["summary"] = np.array(json.dumps(self.summary()))
-            np.savez(out, **payload)
-        elif suffix == ".csv":
+            payload["summary"] = np.array(to_json(self.summary()))
+            # Through a file object: given a name, numpy appends ".npz" unless it ends so.
+            with open(file, "wb") as f:
+                np.savez(f, **payload)
+        else:
             header, columns = self._csv_columns()
             table = np.column_stack(columns) if columns else np.empty((0, 0))
-            np.savetxt(out, table, delimiter=",", header=",".join(header), comments="",
-                       fmt="%.17g")
-        else:
-            raise ValueError(f"save: unknown format {suffix!r} (use .npz or .csv)")
-        return out
+            with open(file, "w", encoding="utf-8", newline="") as f:
+                np.savetxt(f, table, delimiter=",", header=",".join(header), comments="",
+                           fmt="%.17g")
 
     def _csv_columns(self) -> "tuple[list[str], list[np.ndarray]]":
         names = self.coordinate_names or [f"q{i}" for i in range(self.q.shape[1])]
@@ -167,34 +303,140 @@ class Result:
         return header, columns
 
 
-def _check_finite(value: Any, path: str) -> Any:
-    """A JSON-ready copy of ``value``; non-finite floats and non-JSON values raise
-    ScenarioError naming their path (json.dumps would emit NaN, which is not JSON)."""
+#: Deepest nesting of tables and arrays in a scenario (a real one is 5 levels deep; the Rust
+#: parsers stop at about 80-128).
+MAX_DEPTH = 64
+
+#: Largest scenario file read (bytes): a scenario is a few kB, so this only stops a device or a
+#: stray data file from being read whole.
+MAX_FILE_BYTES = 64 * 1024 * 1024
+
+
+def _error(text: str, path: str = "", message: Optional[str] = None) -> ScenarioError:
+    """A ScenarioError; a field's error reads ``"<path>: <message>"``."""
+    if message is None:
+        return ScenarioError(text, path, text)
+    return ScenarioError(text, path, message)
+
+
+def _field_error(path: str, message: str) -> ScenarioError:
+    return ScenarioError(f"{path or '<root>'}: {message}", path, message)
+
+
+def _show(text: str) -> str:
+    """``text`` for a message: as is when short and printable, else quoted and cut."""
+    if len(text) <= 200 and text.isprintable():
+        return text
+    return _quote(text)
+
+
+def _quote(text: str) -> str:
+    """``repr(text)``, cut after 60 characters when longer than 200."""
+    if len(text) <= 200:
+        return repr(text)
+    return f"{text[:60]!r}… ({len(text)} characters)"
+
+
+def _check_text(text: str, path: str) -> str:
+    """``text`` if it can be encoded as UTF-8 (no lone surrogate), else ScenarioError."""
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError as e:
+        raise _field_error(path, f"not valid Unicode text: lone surrogate "
+                                 f"U+{ord(text[e.start]):04X} at index {e.start}") from None
+    return text
+
+
+def _plain(value: Any, path: str, depth: int = 0, inside: Optional[Set[int]] = None) -> Any:
+    """A JSON-ready copy of ``value`` (numpy arrays and scalars as lists and floats). A value
+    that is not one (non-finite float — json.dumps would write NaN, which is not JSON —, a key
+    that is not a string, a lone surrogate, nesting deeper than :data:`MAX_DEPTH`, a dict or
+    list that contains itself, another type) raises ScenarioError naming its path."""
     if isinstance(value, np.ndarray):
         value = value.tolist()
     elif isinstance(value, np.generic):
         value = value.item()
-    if isinstance(value, bool) or value is None or isinstance(value, str):
+    if isinstance(value, bool) or value is None:
         return value
+    if isinstance(value, str):
+        return _check_text(value, path)
     if isinstance(value, int):
-        return value
+        return int(value)
     if isinstance(value, float):
         if not math.isfinite(value):
-            raise ScenarioError(f"{path or '<root>'}: must be finite, got {value!r}",
-                                path, f"must be finite, got {value!r}")
-        return value
-    if isinstance(value, Mapping):
-        out = {}
-        for key, item in value.items():
-            if not isinstance(key, str):
-                message = f"keys must be strings, got {key!r}"
-                raise ScenarioError(f"{path or '<root>'}: {message}", path, message)
-            out[key] = _check_finite(item, f"{path}.{key}" if path else key)
-        return out
-    if isinstance(value, (list, tuple)):
-        return [_check_finite(item, f"{path}[{i}]") for i, item in enumerate(value)]
-    message = f"not a scenario value: {type(value).__name__} {value!r}"
-    raise ScenarioError(f"{path or '<root>'}: {message}", path, message)
+            raise _field_error(path, f"must be finite, got {value!r}")
+        return float(value)
+    if not isinstance(value, (Mapping, list, tuple)):
+        raise _field_error(path, f"not a scenario value: {type(value).__name__} "
+                                 f"{reprlib.repr(value)}")
+    if depth >= MAX_DEPTH:
+        raise _field_error(path, f"nested deeper than {MAX_DEPTH} tables and arrays")
+    inside = set() if inside is None else inside
+    if id(value) in inside:
+        raise _field_error(path, "contains itself (a dict or list that is its own element)")
+    inside.add(id(value))
+    try:
+        if isinstance(value, Mapping):
+            out = {}
+            for key, item in value.items():
+                if not isinstance(key, str):
+                    raise _field_error(path, f"keys must be strings, got {reprlib.repr(key)}")
+                _check_text(key, path)
+                out[key] = _plain(item, f"{path}.{key}" if path else key, depth + 1, inside)
+            return out
+        return [_plain(item, f"{path}[{i}]", depth + 1, inside) for i, item in enumerate(value)]
+    finally:
+        inside.discard(id(value))
+
+
+def _parsed(data: Any, what: str) -> "ScenarioDict":
+    if not isinstance(data, dict):
+        message = f"a scenario must be a table/object, got {type(data).__name__}"
+        raise _error(f"{what}: {message}" if what else message)
+    return cast("ScenarioDict", _plain(data, ""))
+
+
+def _text_arg(text: Any, function: str) -> str:
+    if not isinstance(text, str):
+        message = f"{function} takes the text as a str, got {type(text).__name__}"
+        raise _error(message)
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError as e:
+        line = text.count("\n", 0, e.start) + 1
+        raise _error(f"not valid Unicode text: lone surrogate U+{ord(text[e.start]):04X} "
+                     f"on line {line}") from None
+    return text
+
+
+def from_toml(text: str) -> "ScenarioDict":
+    """The scenario written as TOML ``text``, as a dict to pass to :func:`simulate` (or to
+    edit first). Raises :class:`ScenarioError`: for text that is not TOML (with its line), and
+    for a NaN or infinite value (naming its field, ``controller.kp[0]``); the other fields are
+    checked when the scenario runs."""
+    text = _text_arg(text, "from_toml")
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise _error(f"invalid TOML: {e}") from None
+    except RecursionError:
+        raise _error("invalid TOML: nested too deeply") from None
+    return _parsed(data, "")
+
+
+def from_json(text: str) -> "ScenarioDict":
+    """The scenario written as JSON ``text`` (an object), as a dict to pass to
+    :func:`simulate`. Raises :class:`ScenarioError`: for text that is not JSON (with its line
+    and column), and for ``NaN`` / ``Infinity`` (not JSON, but written by ``json.dumps``),
+    naming the field."""
+    text = _text_arg(text, "from_json")
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise _error(f"invalid JSON: {e}") from None
+    except RecursionError:
+        raise _error("invalid JSON: nested too deeply") from None
+    return _parsed(data, "")
 
 
 def shipped_scenarios_dir() -> Path:
@@ -217,60 +459,109 @@ def _shipped_file(name: str) -> Path:
     if name in known:
         return known[name]
     message = (
-        f"unknown scenario name {name!r}: not one of the {len(known)} shipped scenarios "
-        f"({', '.join(known) or 'none found in ' + str(shipped_scenarios_dir())}; "
-        "`python -m flexarm list` describes them); a file path must end in .toml or .json"
+        f"unknown scenario name {_quote(name)}: not one of the {len(known)} shipped "
+        f"scenarios ({', '.join(known) or 'none found in ' + str(shipped_scenarios_dir())}; "
+        "`python -m flexarm list` describes them), nor a file"
     )
-    raise ScenarioError(message, "", message)
+    raise _error(message)
 
 
-def _named_file(text: str) -> Optional[Path]:
-    """The file a bare word stands for: an existing file of that name (a suffix-less path,
-    which load_scenario has always read), else the shipped scenario of that name; None when
-    ``text`` is not a bare word."""
-    if _NAME.fullmatch(text) is None:
-        return None
-    return Path(text) if Path(text).is_file() else _shipped_file(text)
+def _exists(path: str) -> bool:
+    try:
+        os.stat(path)
+    except (OSError, ValueError):
+        return False
+    return True
 
 
-def _looks_like_path(text: str) -> bool:
-    return "\n" not in text and text.strip().lower().endswith((".toml", ".json"))
+def _locate(scenario: Any) -> "tuple[Path, str]":
+    """(file, how to name it in a message) of a path or a shipped scenario's name.
 
-
-def _read_source(scenario: Scenario) -> "tuple[str, str, str]":
-    """(format, text, name) of a scenario given as dict, path or text."""
-    if isinstance(scenario, Mapping):
-        payload = _check_finite(scenario, "")
-        return "json", json.dumps(payload, allow_nan=False), str(scenario.get("name", ""))
-    if isinstance(scenario, os.PathLike) or (
-        isinstance(scenario, str) and _looks_like_path(scenario)
-    ):
-        path = Path(os.fspath(scenario))
-        text = path.read_text(encoding="utf-8")
-        fmt = "json" if path.suffix.lower() == ".json" else "toml"
-        return fmt, text, path.stem
-    named = _named_file(scenario) if isinstance(scenario, str) else None
-    if named is not None:
-        return "toml", named.read_text(encoding="utf-8"), named.stem
+    A ``PathLike`` is a path. A ``str`` is a path too, except a bare word (letters, digits,
+    ``_``, ``-``) naming nothing in the working directory, which is a shipped scenario's name.
+    """
+    if isinstance(scenario, os.PathLike):
+        raw = os.fspath(scenario)
+        shown = os.fsdecode(raw)
+        return Path(shown), shown
     if isinstance(scenario, str):
-        fmt = "json" if scenario.lstrip().startswith("{") else "toml"
-        return fmt, scenario, ""
+        if _NAME.fullmatch(scenario) and not _exists(scenario):
+            return _shipped_file(scenario), scenario
+        return Path(scenario), scenario
     message = (
-        "a scenario is a dict, a path to a .toml/.json file, a shipped scenario's name or "
-        f"TOML/JSON text, got {type(scenario).__name__}"
+        "a scenario is a dict, a path (str or os.PathLike) to a .toml or .json file or a "
+        f"shipped scenario's name, got {type(scenario).__name__}; TOML or JSON text goes "
+        "through flexarm.from_toml(text) or flexarm.from_json(text)"
     )
-    raise ScenarioError(message, "", message)
+    raise _error(message)
+
+
+def _read_file(path: Path, shown: str) -> str:
+    """The text of a scenario file; a ScenarioError naming the file when it cannot be read
+    (missing, a directory, unreadable, too large, not UTF-8 text)."""
+    where = _show(shown)
+    hint = ""
+    if "\n" in shown or "=" in shown or shown.lstrip().startswith(("{", "[")):
+        hint = ("; a str is a path or a shipped scenario's name: TOML or JSON text goes "
+                "through flexarm.from_toml(text) or flexarm.from_json(text)")
+    try:
+        info = os.stat(path)
+    except FileNotFoundError:
+        raise _error(f"{where}: no such file{hint}") from None
+    except ValueError:  # a NUL character
+        raise _error(f"{where}: not a valid path (it contains a NUL character){hint}") \
+            from None
+    except OSError as e:
+        raise _error(f"{where}: cannot read: {e.strerror or e}{hint}") from None
+    if stat.S_ISDIR(info.st_mode):
+        raise _error(f"{where}: is a directory, not a scenario file")
+    try:
+        with open(path, "rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)
+    except OSError as e:
+        raise _error(f"{where}: cannot read: {e.strerror or e}") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise _error(f"{where}: larger than {MAX_FILE_BYTES} bytes, not a scenario file")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise _error(f"{where}: not a text file (not UTF-8 at byte {e.start})") from None
+
+
+def _is_json(path: Path) -> bool:
+    return path.suffix.lower() == ".json"
+
+
+def _read_source(scenario: Any) -> "tuple[str, str, str]":
+    """(format, text, name) of a scenario given as dict, path or shipped name."""
+    if isinstance(scenario, Mapping):
+        payload = _plain(scenario, "")
+        name = payload.get("name")
+        return "json", json.dumps(payload, allow_nan=False), name if isinstance(name, str) else ""
+    path, shown = _locate(scenario)
+    text = _read_file(path, shown)
+    if _is_json(path):
+        # Parsed here rather than by Rust, so that a NaN (which json.dumps writes) is named.
+        payload = from_json(text)
+        return "json", json.dumps(payload, allow_nan=False), path.stem
+    return "toml", text, path.stem
 
 
 def simulate(scenario: Scenario) -> Result:
     """Run one scenario and return its :class:`Result`.
 
-    ``scenario`` is a dict (as in the TOML files), a path (``str`` or ``Path``) to a
-    ``.toml`` or ``.json`` file, the name of a shipped scenario (a bare word such as
-    ``"deluca_siciliano_eq30"``, see :func:`shipped_scenarios`; an unknown name raises
-    :class:`ScenarioError` listing the known ones), or TOML / JSON text. The run itself
-    happens in Rust with the GIL released. Raises :class:`ScenarioError` (a ``ValueError`` naming the field) for an
-    invalid scenario and :class:`SimulationError` for a failed run; divergence is not an
+    ``scenario`` is one of
+
+    - a dict (as in the TOML files; :class:`ScenarioDict` types it),
+    - a path (``str`` or ``os.PathLike``) to a ``.json`` file (JSON) or any other file (TOML),
+    - the name of a shipped scenario (a bare word such as ``"deluca_siciliano_eq30"``, see
+      :func:`shipped_scenarios`), when nothing of that name is in the working directory.
+
+    A string is never read as TOML or JSON text: pass ``flexarm.from_toml(text)`` or
+    ``flexarm.from_json(text)``. The run itself happens in Rust with the GIL released. Raises
+    :class:`ScenarioError` (a ``ValueError``) for a scenario that cannot be read or run as
+    written — naming the field, or the file that cannot be read, or listing the shipped names
+    for an unknown one — and :class:`SimulationError` for a failed run; divergence is not an
     error (``result.diverged``).
     """
     fmt, text, name = _read_source(scenario)
@@ -279,22 +570,18 @@ def simulate(scenario: Scenario) -> Result:
                   scenario=json.loads(text) if fmt == "json" else tomllib.loads(text))
 
 
-def load_scenario(path: Union[str, "os.PathLike[str]"]) -> Dict[str, Any]:
+def load_scenario(path: Union[str, "os.PathLike[str]"]) -> "ScenarioDict":
     """Read a ``.toml`` or ``.json`` scenario file, or a shipped scenario given by name
-    (``"deluca_siciliano_eq30"``), into a dict (to edit and pass to :func:`simulate`)."""
-    named = _named_file(path) if isinstance(path, str) else None
-    p = named if named is not None else Path(path)
-    text = p.read_text(encoding="utf-8")
+    (``"deluca_siciliano_eq30"``), into a dict (to edit and pass to :func:`simulate`); the
+    same rules as :func:`simulate` pick the file and its format."""
+    file, shown = _locate(path)
+    text = _read_file(file, shown)
     try:
-        if p.suffix.lower() == ".json":
-            data = json.loads(text)
-        else:
-            data = tomllib.loads(text)
-    except (ValueError, tomllib.TOMLDecodeError) as e:
-        raise ScenarioError(f"{p}: cannot parse: {e}", "", f"cannot parse: {e}") from e
-    if not isinstance(data, dict):
-        raise ScenarioError(f"{p}: top level must be a table", "", "top level must be a table")
-    return data
+        return from_json(text) if _is_json(file) else from_toml(text)
+    except ScenarioError as e:
+        if e.path:
+            raise
+        raise _error(f"{_show(shown)}: {e}") from None
 
 
 #: Sweeps expected to run longer than this (seconds) show a progress bar.
@@ -313,8 +600,11 @@ def simulate_many(
     GIL is released during each run, so threads scale. Pass any
     :class:`concurrent.futures.Executor` as ``executor`` to run elsewhere: a process pool, or a
     Dask cluster with ``client.get_executor()``. A progress bar (tqdm) appears when the sweep
-    takes more than a couple of seconds (``progress=False`` never, ``True`` always). The first
-    failing scenario's exception is raised after the others finish.
+    takes more than a couple of seconds (``progress=False`` never, ``True`` always); the bar
+    comes with the plot extra (``pip install 'flexarm[plot]'``, tqdm): without it there is none,
+    and ``progress=True`` raises ImportError saying so. ``scenarios`` take every form
+    :func:`simulate` takes. The first failing scenario's exception is raised after the others
+    finish.
     """
     items: Sequence[Scenario] = list(scenarios)
     if workers is not None and workers < 1:
@@ -353,7 +643,15 @@ def _progress(
         for f in done:
             yield index[f], f
         return
-    from tqdm import tqdm  # type: ignore[import-untyped, unused-ignore]
+    if progress is None:
+        try:
+            from tqdm import tqdm  # type: ignore[import-untyped, unused-ignore]
+        except ImportError:  # the plot extra is not installed: no bar unless asked for
+            for f in done:
+                yield index[f], f
+            return
+    else:
+        tqdm = _optional("tqdm", "simulate_many(progress=True)").tqdm
 
     delay = 0.0 if progress else PROGRESS_AFTER_S
     with tqdm(total=total, delay=delay, unit="run", desc="flexarm",

@@ -42,11 +42,12 @@ import math
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, cast
 
 import numpy as np
 
 from ._core import Result, load_scenario, simulate, simulate_many
+from .scenario_types import ScenarioDict
 
 Row = Dict[str, Any]
 
@@ -269,7 +270,7 @@ def _potential_probe(ctx: Context, q: np.ndarray) -> float:
     s["duration_s"] = 1.0 / float(s["control_rate_hz"])
     s["initial_state"] = {"q": [float(x) for x in q], "qd": [0.0] * len(q)}
     s.pop("sensors", None)
-    return float(simulate(s).energy[0])
+    return float(simulate(cast(ScenarioDict, s)).energy[0])
 
 
 def equilibrium_deflection(ctx: Context) -> np.ndarray:

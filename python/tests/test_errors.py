@@ -105,19 +105,28 @@ def test_every_rule_rejects_with_scenario_error_naming_the_field(
     assert quote in str(e.value), f"{rule}: message should quote {quote!r}: {e.value!s}"
 
 
-def test_non_finite_in_toml_text_names_the_field(repo: Path) -> None:
+def test_non_finite_in_toml_text_names_the_field(repo: Path, tmp_path: Path) -> None:
     path = next((repo / "scenarios").glob("*.toml"))
     lines = path.read_text().splitlines()
     out = [("duration_s = nan" if ln.strip().startswith("duration_s") else ln) for ln in lines]
     with pytest.raises(flexarm.ScenarioError) as e:
-        flexarm.simulate("\n".join(out))
+        flexarm.from_toml("\n".join(out))
+    assert e.value.path == "duration_s" and "nan" in str(e.value)
+    # The same file on disk goes to Rust as TOML text, which names the field too.
+    bad = tmp_path / "non_finite.toml"
+    bad.write_text("\n".join(out))
+    with pytest.raises(flexarm.ScenarioError) as e:
+        flexarm.simulate(bad)
     assert "duration_s" in str(e.value)
 
 
 def test_unparsable_text_and_wrong_top_level() -> None:
-    for bad in ("{not json", "key = = 1\n[x", "[plant]\nkind = 3\n"):
+    for parse, bad in ((flexarm.from_json, "{not json"), (flexarm.from_toml, "key = = 1\n[x"),
+                       (flexarm.from_json, "[1, 2]"), (flexarm.from_json, "3")):
         with pytest.raises(flexarm.ScenarioError):
-            flexarm.simulate(bad)
+            parse(bad)
+    with pytest.raises(flexarm.ScenarioError):
+        flexarm.simulate(flexarm.from_toml("[plant]\nkind = 3\n"))
     for bad_value in (3, None, [1, 2], b"bytes"):
         with pytest.raises(flexarm.ScenarioError):
             flexarm.simulate(bad_value)  # type: ignore[arg-type]
@@ -217,8 +226,14 @@ def test_malformed_dicts_never_escape(data: st.DataObject, base_scenario: Dict[s
 @settings(max_examples=200, deadline=None)
 @given(text=st.text(max_size=200))
 def test_random_text_never_escapes(text: str) -> None:
-    if "\n" not in text and text.strip().lower().endswith((".toml", ".json")):
-        return  # that is a file name
+    # As TOML, as JSON, and as what simulate takes a str for: a path or a shipped name.
+    for parse in (flexarm.from_toml, flexarm.from_json):
+        try:
+            scenario = parse(text)
+        except flexarm.ScenarioError as e:
+            assert str(e)
+        else:
+            check_no_escape(scenario)
     check_no_escape(text)
 
 
@@ -227,5 +242,11 @@ def test_random_text_never_escapes(text: str) -> None:
 def test_malformed_json_text_never_escapes(data: st.DataObject,
                                            base_scenario: Dict[str, Any]) -> None:
     s = data.draw(malformed(base_scenario))
-    # NaN/inf straight to Rust as JSON tokens (the dict path catches them in Python first).
-    check_no_escape(json.dumps(s, allow_nan=True))
+    # NaN/inf as JSON tokens (json.dumps writes them): from_json names their field.
+    text = json.dumps(s, allow_nan=True)
+    try:
+        scenario = flexarm.from_json(text)
+    except flexarm.ScenarioError as e:
+        assert str(e).startswith(e.path)
+    else:
+        check_no_escape(scenario)

@@ -74,13 +74,13 @@ def test_every_input_form_gives_the_same_result(path: Path, tmp_path: Path) -> N
 
     by_path = flexarm.simulate(path)
     by_str_path = flexarm.simulate(str(path))
-    by_toml_text = flexarm.simulate(path.read_text())
+    by_toml_text = flexarm.simulate(flexarm.from_toml(path.read_text()))
     as_dict = flexarm.load_scenario(path)
     by_dict = flexarm.simulate(as_dict)
     json_file = tmp_path / "s.json"
     json_file.write_text(json.dumps(as_dict))
     by_json_file = flexarm.simulate(json_file)
-    by_json_text = flexarm.simulate(json.dumps(as_dict))
+    by_json_text = flexarm.simulate(flexarm.from_json(json.dumps(as_dict)))
     for other in (by_str_path, by_toml_text, by_dict, by_json_file, by_json_text):
         for key in ARRAYS:
             assert_bit_identical(getattr(by_path, key), getattr(other, key), key)
