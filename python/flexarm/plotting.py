@@ -1,14 +1,59 @@
-"""Figures in the style of the papers: joint angles, deflections, torques, tip error, tip path."""
+"""Figures in the style of the papers: joint angles, deflections, torques, tip error, tip path.
+
+matplotlib comes with the plot extra (``pip install 'flexarm[plot]'``); without it,
+:func:`plot` raises ImportError saying so (``import flexarm`` still works).
+"""
 
 from __future__ import annotations
 
 import os
-from typing import Optional, Union
+from pathlib import Path
+from typing import TYPE_CHECKING, Dict, Optional, Union
 
 import numpy as np
-from matplotlib.figure import Figure
 
-from ._core import Result
+from ._core import Result, _optional, _Staged
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+#: Resolution of saved raster figures (dots per inch).
+DPI = 110
+
+
+def _matplotlib_figure() -> "type[Figure]":
+    figure = _optional("matplotlib.figure", "flexarm.plot")
+    return figure.Figure  # type: ignore[no-any-return]
+
+
+def file_types() -> Dict[str, str]:
+    """The figure formats :func:`plot` writes, suffix (without the dot) → description."""
+    backend_bases = _optional("matplotlib.backend_bases", "flexarm.plot")
+    types: Dict[str, str] = backend_bases.FigureCanvasBase.get_supported_filetypes()
+    return dict(types)
+
+
+def figure_format(path: Union[str, "os.PathLike[str]"]) -> str:
+    """The format of a figure file by its suffix (``png``); ValueError for a path without a
+    suffix or with one matplotlib does not write (matplotlib would add ``.png`` to a path
+    without a suffix, writing another file than the one named)."""
+    suffix = Path(path).suffix.lower().lstrip(".")
+    known = file_types()
+    if suffix in known:
+        return suffix
+    listed = ", ".join(f".{k}" for k in sorted(known))
+    what = f"unknown figure format {'.' + suffix!r}" if suffix else "no figure format suffix"
+    raise ValueError(f"{os.fspath(path)}: {what} (use one of {listed})")
+
+
+def save_figure(fig: "Figure", path: Union[str, "os.PathLike[str]"]) -> Path:
+    """Save ``fig`` to exactly ``path`` in the format of its suffix (see
+    :func:`figure_format`), whole or not at all; return the path."""
+    fmt = figure_format(path)
+    out = Path(path)
+    with _Staged() as staged:
+        fig.savefig(staged.target(out), format=fmt, dpi=DPI)
+    return out
 
 
 def _is_deflection(name: str) -> bool:
@@ -24,16 +69,20 @@ def plot(
     title: Optional[str] = None,
 ) -> Figure:
     """Draw ``result`` as five panels and return the matplotlib ``Figure``; with ``path``,
-    also save it (PNG, PDF, SVG by suffix).
+    also save it there, in the format of its suffix (``.png``, ``.pdf``, ``.svg``, …; a path
+    without one is a ValueError). Needs matplotlib: ``pip install 'flexarm[plot]'``.
 
     Panels: joint angles (deg), deflections (coordinates named ``delta*``), actuator torques,
     tracking error of the controlled output, and the output path against its reference
     (x–y when the output is a 2-D tip position, against time otherwise).
     Uses ``matplotlib.figure.Figure`` directly, so no GUI backend is needed.
     """
+    figure_class = _matplotlib_figure()
+    if path is not None:
+        figure_format(path)  # before drawing: a bad suffix fails fast
     names = result.coordinate_names or [f"q{i}" for i in range(result.q.shape[1])]
     t = result.t
-    fig = Figure(figsize=(11, 8.5), layout="constrained")
+    fig = figure_class(figsize=(11, 8.5), layout="constrained")
     axes = fig.subplots(3, 2)
     joints = [j for j, n in enumerate(names) if not _is_deflection(n)]
     deflections = [j for j, n in enumerate(names) if _is_deflection(n)]
@@ -109,7 +158,7 @@ def plot(
         heading += f" — diverged {when}"
     fig.suptitle(heading)
     if path is not None:
-        fig.savefig(os.fspath(path), dpi=110)
+        save_figure(fig, path)
     return fig
 
 
