@@ -16,8 +16,8 @@ if [ ! -x .venv/bin/python ]; then
   "$PYTHON" -m venv .venv
 fi
 .venv/bin/python -m pip install --quiet --upgrade pip
-echo "== pip install . (builds the Rust extension in release mode; first time takes a few minutes)"
-.venv/bin/python -m pip install --quiet .
+echo "== pip install .[plot] (builds the Rust extension in release mode; first time takes a few minutes)"
+.venv/bin/python -m pip install --quiet ".[plot]"
 
 SCENARIO=${SCENARIO:-$(ls scenarios/deluca_siciliano*.toml | head -n 1)}
 echo "== python -m flexarm run $SCENARIO --plot demo.png --json demo.json"
