@@ -138,7 +138,7 @@ impl Setup {
         if bound.is_nan() || bound <= 0.0 {
             return Err(err(
                 "metrics.divergence_bound",
-                format!("must be > 0 (inf turns the bound off), got {bound}"),
+                format!("must be > 0, got {bound}"),
             ));
         }
         Ok(Self {

@@ -34,10 +34,12 @@ from ._errors import FlexarmError, ScenarioError, SimulationError
 from .animation import animate, shapes
 from .plotting import plot
 from .scenario_types import ScenarioDict
+from .simulator import Simulator
 
 __version__: str = _native.__version__
 
 __all__ = [
+    "Simulator",
     "FlexarmError",
     "Metrics",
     "Result",

@@ -21,7 +21,7 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Union, cast
 
 import numpy as np
 
@@ -35,7 +35,7 @@ def _scenario_dict(scenario: Any) -> Dict[str, Any]:
     if isinstance(scenario, (str, os.PathLike, Path)):
         from ._core import load_scenario
 
-        return load_scenario(scenario)
+        return cast(Dict[str, Any], load_scenario(scenario))
     raise ScenarioError(
         f"scenario: expected a dict, a path or a shipped scenario name, got "
         f"{type(scenario).__name__}", "", f"expected a dict, a path or a name, got "

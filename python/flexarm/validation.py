@@ -346,18 +346,21 @@ def _max_deflection_from_equilibrium(ctx: Context, t0: float = 0.0,
 
 
 def _error_growth_per_second(ctx: Context) -> float:
-    """max ‖e‖ over the run's last second / max ‖e‖ over the second before; +inf when the run
-    diverged (its state stopped being finite): how fast the error grows."""
+    """How fast the error grows, per second: (max ‖e‖ over the last window recorded / max ‖e‖
+    over the window before)^(1/Δ), the two windows Δ = min(1 s, a quarter of the recorded
+    span) long. A run that diverged (stopped at ``metrics.divergence_bound`` or a non-finite
+    state) is measured on what it recorded; +inf when nothing was before the last window."""
     r = ctx.result
-    if r.diverged:
-        return math.inf
-    end = float(r.t[-1])
-    if end < 2.0:
-        return math.nan
+    if len(r.t) < 2:
+        return math.inf if r.diverged else math.nan
+    end, span = float(r.t[-1]), float(r.t[-1] - r.t[0])
+    dt = min(1.0, span / 4.0)
     norms = np.linalg.norm(r.error, axis=1)
-    last = norms[_window(r, end - 1.0, end)].max()
-    before = norms[_window(r, end - 2.0, end - 1.0, open_end=True)].max()
-    return float(last / before) if before > 0 else math.inf
+    last = norms[_window(r, end - dt, end)].max()
+    before = norms[_window(r, end - 2.0 * dt, end - dt, open_end=True)].max()
+    if not before > 0:
+        return math.inf
+    return float((last / before) ** (1.0 / dt))
 
 
 #: Every measure a ``[[validation.checks]]`` entry may name, with its parameters.
