@@ -3,7 +3,7 @@
 from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
-from typing_extensions import disjoint_base, final
+from typing_extensions import final
 from numpy.typing import NDArray
 
 __all__ = ["Simulator", "simulate_json", "simulate_toml", "shapes", "__version__"]
@@ -22,7 +22,6 @@ def shapes(scenario_json: str, q: NDArray[np.float64],
     (samples × links × points × 2, m) and ``motor_direction`` (samples × links, rad, or None)."""
 
 @final
-@disjoint_base
 class Simulator:
     """A scenario (JSON text) stepped one control period at a time."""
 
