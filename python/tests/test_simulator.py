@@ -149,3 +149,25 @@ def test_step_n_releases_the_gil() -> None:
     # a thread ticking every 0.5 ms keeps running through it only if the GIL is released.
     assert elapsed > 0.1, elapsed
     assert ticks >= 0.2 * elapsed / 0.0005, (ticks, elapsed)
+
+
+def test_a_run_that_blows_up_is_flagged_not_finished() -> None:
+    # Issue 11's report: the worst-case Spong run at a 10 Hz control rate "finished" with
+    # max |q| = 3e141 rad. The divergence bound (metrics.divergence_bound, 1e6) flags it.
+    s = flexarm.load_scenario("taghirad_khosravi_spong_worst_case_real_time")
+    s["control_rate_hz"] = 10.0
+    r = flexarm.simulate(s)
+    assert r.diverged
+    assert "divergence_bound" in (r.diverged_reason or "")
+    assert np.abs(r.q).max() <= 1e6 and np.abs(r.qd).max() <= 1e6
+    assert r.diverged_at == r.t[-1] < s["duration_s"]
+    # A looser bound lets it run further before it is flagged; a bound that is not > 0 is an
+    # error naming the field.
+    loose = copy.deepcopy(s)
+    loose["metrics"] = {"divergence_bound": 1e12}
+    assert flexarm.simulate(loose).diverged_at > r.diverged_at
+    bad = copy.deepcopy(s)
+    bad["metrics"] = {"divergence_bound": 0.0}
+    with pytest.raises(flexarm.ScenarioError) as e:
+        flexarm.simulate(bad)
+    assert e.value.path == "metrics.divergence_bound"
