@@ -128,14 +128,25 @@ where
 
     /// What the law's sensors read at the current sample (with the scenario's noise).
     pub fn sensors(&mut self) -> &L::Sensors {
-        let (lp, noise) = (&self.lp, &mut self.noise);
-        self.pending.get_or_insert_with(|| {
-            let mut x = lp.sensors();
-            if let Some(n) = noise.as_mut() {
-                n.apply(&mut x);
-            }
-            x
-        })
+        let x = self.take_sensors();
+        self.pending.insert(x)
+    }
+
+    /// The current sample's reading, once: the one [`sensors`](Self::sensors) showed, or a
+    /// fresh draw.
+    fn take_sensors(&mut self) -> L::Sensors {
+        match self.pending.take() {
+            Some(x) => x,
+            None => self.read(),
+        }
+    }
+
+    fn read(&mut self) -> L::Sensors {
+        let mut x = self.lp.sensors();
+        if let Some(n) = self.noise.as_mut() {
+            n.apply(&mut x);
+        }
+        x
     }
 
     fn within_bound(&self) -> Result<(), Stop> {
@@ -166,12 +177,8 @@ where
         let t = self.lp.time_s();
         let (law, held) = match held {
             None => {
-                self.sensors();
-                let sensors = self.pending.take();
-                let out = match sensors {
-                    Some(x) => self.lp.control(&x),
-                    None => return Err(Stop::TorqueNotFinite),
-                };
+                let sensors = self.take_sensors();
+                let out = self.lp.control(&sensors);
                 let torque = out.torque;
                 (Some(out), torque)
             }

@@ -7,7 +7,7 @@ mod laws;
 use super::Visit;
 use crate::scenario::merge::Merge;
 use crate::scenario::*;
-use crate::setup::{err, model_of_another_kind, param, wrong_plant, Setup};
+use crate::setup::{c, err, model_of_another_kind, param, wrong_plant, Setup};
 use crate::ScenarioError;
 use flex_dyn::friction::{Friction, JointFriction, WithFriction};
 use flex_dyn::integrate::imex::{stage_stiffness, STAGE_STIFFNESS_RATING};
@@ -273,10 +273,6 @@ fn resolve(spec: &FlexibleArmSpec, path: &'static str) -> Result<ArmData, Scenar
 
 type Arm<T, const L: usize, const N: usize> = FlexibleLinkArm<T, L, 2, N>;
 type ArmPlant<T, const L: usize, const N: usize> = WithFriction<T, Arm<T, L, N>, N>;
-
-fn c<T: RealField + Copy>(x: f64) -> T {
-    crate::setup::c(x)
-}
 
 /// The arm of `d` in the scalar `T`. The model's rejected fields keep their own names
 /// (`plant.links[1].length_m`); a damping parameter is placed under the `damping` table
