@@ -12,7 +12,10 @@ goes through ``flexarm.from_toml(text)`` / ``flexarm.from_json(text)``, which re
 
 The simulation runs in Rust (the ``flexarm`` crate) with the GIL released; results are numpy
 arrays. See :func:`simulate`, :func:`simulate_many`, :func:`load_scenario`,
-:func:`shipped_scenarios`, :func:`plot` and ``python -m flexarm --help``.
+:func:`shipped_scenarios`, :func:`plot` and ``python -m flexarm --help``. Linear analysis:
+:func:`linearize` (a :class:`LinearModel`: poles, frequency response, python-control),
+:func:`modes`, :func:`modes_sweep`, :func:`identify` (a frequency response from a run),
+:func:`plot_bode`, :func:`plot_poles`, :func:`plot_mode_sweep`.
 """
 
 from __future__ import annotations
@@ -32,6 +35,9 @@ from ._core import (
 )
 from ._errors import FlexarmError, ScenarioError, SimulationError
 from .animation import animate, shapes
+from .identification import FrequencyData, frequency_response_estimate, identify
+from .linear import LinearModel, Modes, OperatingPoint, linearize, modes, modes_sweep
+from .linear_plots import plot_bode, plot_mode_sweep, plot_poles
 from .plotting import plot
 from .scenario_types import ScenarioDict
 from .simulator import Simulator
@@ -41,6 +47,10 @@ __version__: str = _native.__version__
 __all__ = [
     "Simulator",
     "FlexarmError",
+    "FrequencyData",
+    "LinearModel",
+    "Modes",
+    "OperatingPoint",
     "Metrics",
     "Result",
     "Scenario",
@@ -49,10 +59,18 @@ __all__ = [
     "SimulationError",
     "__version__",
     "animate",
+    "frequency_response_estimate",
     "from_json",
     "from_toml",
+    "identify",
+    "linearize",
     "load_scenario",
+    "modes",
+    "modes_sweep",
     "plot",
+    "plot_bode",
+    "plot_mode_sweep",
+    "plot_poles",
     "shapes",
     "shipped_scenarios",
     "shipped_scenarios_dir",

@@ -1,4 +1,5 @@
-"""``python -m flexarm``: run a scenario, list the shipped ones, or validate against the papers.
+"""``python -m flexarm``: run a scenario, list the shipped ones, validate against the papers, or
+analyse an arm's linear model (``linearize``: matrices and poles; ``bode``: a frequency response).
 
 A failure prints one ``error:`` line naming the input (the scenario, the folder, the output
 file) to stderr and exits with status 2; the outputs of a run are written aside and renamed into
@@ -15,7 +16,7 @@ import shutil
 import sys
 import tempfile
 from pathlib import Path
-from typing import Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from ._core import (
     Result,
@@ -357,6 +358,198 @@ def _copy_from(source: Path) -> Callable[[Path], None]:
     return copy
 
 
+# ------------------------------------------------------------------------------ linear analysis
+
+
+def _parse_at(text: str) -> Any:
+    """``--at``: ``initial``, ``final``, or JSON — ``{"q": [...]}`` or a bare list of the
+    pose's angles (rad)."""
+    if text in ("initial", "final"):
+        return text
+    try:
+        value = json.loads(text)
+    except ValueError:
+        raise CliError(f"--at {_show(text)}: not 'initial', 'final' or JSON such as "
+                       "'{\"q\": [0.0, 1.57]}'") from None
+    if isinstance(value, list):
+        return {"q": value}
+    if isinstance(value, (dict, str)):
+        return value
+    raise CliError(f"--at {_show(text)}: not 'initial', 'final' or a pose "
+                   "('{\"q\": [...]}' or '[...]')")
+
+
+def _parse_outputs(text: Optional[str]) -> Optional[List[str]]:
+    if text is None:
+        return None
+    names = [n.strip() for n in text.split(",")]
+    if not all(names):
+        raise CliError(f"--outputs {_show(text)}: an empty name (names are separated by "
+                       "commas: tip_x,tip_y)")
+    return names
+
+
+def _signal(text: str) -> Any:
+    """An input or output given on the command line: an index (digits) or a name."""
+    return int(text) if text.isdigit() else text
+
+
+def _linearize(scenario: str, at: Any, outputs: Optional[List[str]], closed_loop: bool,
+               options: Dict[str, str]) -> Any:
+    """:func:`flexarm.linearize`; an error of the operating point or an output names the
+    command-line option that gave it (``options``: ``at`` / ``outputs`` → ``--at ...``)."""
+    from .linear import linearize
+    from ._errors import ScenarioError
+
+    try:
+        return linearize(scenario, at=at, outputs=outputs, closed_loop=closed_loop)
+    except FlexarmError as e:
+        if isinstance(e, ScenarioError):
+            for field, option in options.items():
+                if e.path.startswith(f"linearize.{field}"):
+                    raise CliError(f"{option}: {e}") from None
+        text, shown = str(e), _show(scenario)
+        if text.startswith(shown) or text.startswith("unknown scenario name"):
+            raise CliError(text) from None
+        raise CliError(f"{shown}: {text}") from None
+
+
+def _number(value: float, digits: int = 6) -> str:
+    return "nan" if value != value else f"{value:.{digits}g}"
+
+
+def _model_summary(model: Any, at: Any) -> List[str]:
+    from .linear import LinearModel
+
+    assert isinstance(model, LinearModel)
+    time = "continuous time" if model.dt is None else f"discrete time, dt = {model.dt:g} s"
+    kind = "closed loop" if model.kind == "closed_loop" else "plant"
+    where = at if isinstance(at, str) else json.dumps(at)
+    point = model.operating_point
+    lines = [f"{model.name or 'scenario'}: {kind}, {time}, at {where}"
+             + (f" (t = {point.time_s:g} s, residual {point.residual:.3g})" if point else "")]
+    for label, names in (("states", model.state_names), ("inputs", model.input_names),
+                         ("outputs", model.output_names)):
+        lines.append(f"{len(names)} {label}: {', '.join(names)}")
+    table = model.pole_table()
+    stable = model.is_stable()
+    lines.append(f"{len(table)} poles ({'stable' if stable else 'UNSTABLE'}; "
+                 f"{'|z| < 1' if model.dt is not None else 'Re s < 0'} for every pole"
+                 f"{'' if stable else ' fails'}), by frequency:")
+    mag = "|z|" if model.dt is not None else "|s|"
+    lines.append(f"  {'real':>13} {'imag':>13} {mag:>11} {'f (Hz)':>11} {'zeta':>9}")
+    for row in table:
+        lines.append(f"  {row['real']:>13.6g} {row['imag']:>13.6g} {row['magnitude']:>11.6g} "
+                     f"{_number(row['frequency_hz']):>11} {_number(row['damping_ratio'], 4):>9}")
+    return lines
+
+
+def _cmd_linearize(args: argparse.Namespace) -> int:
+    at = _parse_at(args.at)
+    outputs = _parse_outputs(args.outputs)
+    json_out = _check_output("--json", args.json) if args.json else None
+    options = {"at": f"--at {_show(args.at)}"}
+    if args.outputs is not None:
+        options["outputs"] = f"--outputs {_show(args.outputs)}"
+    model = _linearize(args.scenario, at, outputs, args.closed_loop, options)
+    data = model.to_dict()
+    data["poles"] = model.pole_table()
+    data["stable"] = model.is_stable()
+    text = "\n".join(_model_summary(model, at))
+    with _Staged() as staged:
+        if json_out is not None:
+            _write(staged, "--json", json_out, _write_text(to_json(data, indent=2) + "\n"))
+        print(text)
+        _flush_stdout()
+    if json_out is not None:
+        print(f"model written to {json_out}", file=sys.stderr)
+    return 0
+
+
+def _peaks(magnitude: Any) -> List[int]:
+    """Indices of the local maxima of a sampled magnitude (resonances)."""
+    m = list(magnitude)
+    return [i for i in range(1, len(m) - 1) if m[i] > m[i - 1] and m[i] >= m[i + 1]]
+
+
+def _cmd_bode(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    at = _parse_at(args.at)
+    if not (args.fmin > 0 and args.fmin == args.fmin and args.fmin != float("inf")):
+        raise CliError(f"--fmin {args.fmin:g}: must be a frequency > 0 (Hz)")
+    if args.fmax is not None and not (args.fmax > args.fmin and args.fmax != float("inf")):
+        raise CliError(f"--fmax {args.fmax:g}: must be a frequency above --fmin "
+                       f"{args.fmin:g} (Hz)")
+    if args.points < 2:
+        raise CliError(f"--points {args.points}: must be >= 2")
+    _distinct([("--json", args.json), ("--plot", args.plot)])
+    json_out = _check_output("--json", args.json) if args.json else None
+    plot_out = _check_output("--plot", args.plot) if args.plot else None
+    plot_format = ""
+    if plot_out is not None:
+        try:
+            from .plotting import figure_format
+
+            plot_format = figure_format(plot_out)
+        except ImportError as e:
+            raise CliError(f"--plot {_show(args.plot)}: {e}") from None
+        except ValueError as e:
+            raise CliError(f"--plot {e}") from None
+    output = _signal(args.output)
+    # A named output is linearized on its own (any output name works, not only the defaults).
+    model = _linearize(args.scenario, at, [output] if isinstance(output, str) else None,
+                       args.closed_loop, {"at": f"--at {_show(args.at)}",
+                                          "outputs": f"--output {_show(args.output)}"})
+    try:
+        i = model.input_index(_signal(args.input))
+    except (ValueError, TypeError) as e:
+        raise CliError(f"--input {_show(args.input)}: {e}") from None
+    try:
+        o = model.output_index(output)
+    except (ValueError, TypeError) as e:
+        raise CliError(f"--output {_show(args.output)}: {e}") from None
+    fmax = 100.0 if args.fmax is None else args.fmax
+    if model.dt is not None:
+        nyquist = 0.5 / model.dt
+        if args.fmax is not None and args.fmax > nyquist:
+            raise CliError(f"--fmax {args.fmax:g}: above the Nyquist frequency {nyquist:g} Hz "
+                           f"of the closed loop (dt = {model.dt:g} s)")
+        fmax = min(fmax, 0.999 * nyquist)
+        if not fmax > args.fmin:
+            raise CliError(f"--fmin {args.fmin:g}: at or above the Nyquist frequency "
+                           f"{nyquist:g} Hz of the closed loop")
+    freqs = np.logspace(np.log10(args.fmin), np.log10(fmax), args.points)
+    magnitude, phase = model.frequency_response(freqs, i, o)
+    name_in, name_out = model.input_names[i], model.output_names[o]
+    lines = [f"{model.name or 'scenario'}: {name_in} -> {name_out}, "
+             f"{'closed loop' if model.kind == 'closed_loop' else 'plant'}, "
+             f"{args.fmin:g}-{fmax:g} Hz ({args.points} points)"]
+    peaks = _peaks(magnitude)
+    lines.append(f"{len(peaks)} resonance peak(s) (local maxima of the magnitude):"
+                 if peaks else "no resonance peak in the range")
+    for k in peaks:
+        lines.append(f"  {freqs[k]:>11.6g} Hz  {magnitude[k]:>9.4g} dB  {phase[k]:>9.4g} deg")
+    data = {"scenario": model.name, "kind": model.kind, "dt": model.dt, "input": name_in,
+            "output": name_out, "frequency_hz": freqs.tolist(),
+            "magnitude_db": magnitude.tolist(), "phase_deg": phase.tolist()}
+    with _Staged() as staged:
+        if json_out is not None:
+            _write(staged, "--json", json_out, _write_text(to_json(data, indent=2) + "\n"))
+        if plot_out is not None:
+            from .linear_plots import plot_bode
+            from .plotting import DPI
+
+            figure = plot_bode(model, i, o, freqs_hz=freqs)
+            _write(staged, "--plot", plot_out,
+                   lambda f: figure.savefig(f, format=plot_format, dpi=DPI))
+        print("\n".join(lines))
+        _flush_stdout()
+    if plot_out is not None:
+        print(f"plot written to {plot_out}", file=sys.stderr)
+    return 0
+
+
 def _workers(text: str) -> int:
     try:
         value = int(text)
@@ -403,6 +596,41 @@ def build_parser() -> argparse.ArgumentParser:
                      help="threads, >= 1 (default: all cores)")
     val.add_argument("--no-plots", action="store_true", help="skip the per-experiment plots")
     val.set_defaults(func=_cmd_validate)
+
+    at_help = ("the operating point: initial (the scenario's initial pose), final (where its "
+               "run ends) or JSON, a pose '{\"q\": [...]}' or '[...]' (rad)")
+    lin = sub.add_parser("linearize", help="the linear model (A, B, C, D) of a scenario's arm "
+                         "about an operating point, and its poles")
+    lin.add_argument("scenario", help="path to a .toml or .json scenario, or a shipped "
+                     "scenario's name")
+    lin.add_argument("--at", default="initial", help=at_help)
+    lin.add_argument("--closed-loop", action="store_true", help="close the loop with the "
+                     "scenario's law (discrete time at its control period)")
+    lin.add_argument("--outputs", metavar="A,B", help="output names, comma-separated "
+                     "(theta1, delta11, theta1_rate, tip_x, tip_y, tip_angle, "
+                     "curvature1@0.5, moment1@0.5; default: every coordinate, tip_x, tip_y)")
+    lin.add_argument("--json", metavar="FILE", help="write the matrices, names, operating "
+                     "point and poles here")
+    lin.set_defaults(func=_cmd_linearize)
+
+    bode = sub.add_parser("bode", help="the frequency response of one input -> output pair "
+                          "of the linear model")
+    bode.add_argument("scenario", help="path to a .toml or .json scenario, or a shipped "
+                      "scenario's name")
+    bode.add_argument("--input", default="0", help="input index or name (default 0)")
+    bode.add_argument("--output", default="tip_y", help="output name or index (default tip_y)")
+    bode.add_argument("--at", default="initial", help=at_help)
+    bode.add_argument("--closed-loop", action="store_true", help="the closed loop's response "
+                      "to a torque added to the law's command")
+    bode.add_argument("--fmin", type=float, default=0.1, help="lowest frequency, Hz (0.1)")
+    bode.add_argument("--fmax", type=float, default=None, help="highest frequency, Hz (100, "
+                      "or just below the Nyquist frequency of a closed loop)")
+    bode.add_argument("--points", type=int, default=500, help="log-spaced frequencies (500)")
+    bode.add_argument("--plot", metavar="FIGURE", help="write the Bode plot here (.png, .pdf, "
+                      ".svg, …; needs flexarm[plot])")
+    bode.add_argument("--json", metavar="FILE", help="write frequencies, magnitude (dB) and "
+                      "phase (deg) here")
+    bode.set_defaults(func=_cmd_bode)
     return parser
 
 

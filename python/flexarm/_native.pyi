@@ -6,7 +6,8 @@ import numpy as np
 from typing_extensions import final
 from numpy.typing import NDArray
 
-__all__ = ["Simulator", "simulate_json", "simulate_toml", "shapes", "__version__"]
+__all__ = ["Simulator", "simulate_json", "simulate_toml", "shapes", "linearize", "modes", "zoh",
+           "__version__"]
 
 __version__: str
 
@@ -20,6 +21,24 @@ def shapes(scenario_json: str, q: NDArray[np.float64],
            points_per_link: int = 21) -> Dict[str, Any]:
     """The link centerlines of the scenario's plant at each row of ``q``: ``points``
     (samples × links × points × 2, m) and ``motor_direction`` (samples × links, rad, or None)."""
+
+def linearize(scenario_json: str, at_json: str, outputs: Optional[List[str]],
+              closed_loop: bool) -> Dict[str, Any]:
+    """The linear model of the scenario's plant (or, ``closed_loop``, of its discrete closed
+    loop with the law) about the operating point ``at_json`` (JSON: ``"initial"``,
+    ``"final"`` or ``{"q": [...]}``): ``kind``, ``a``, ``b``, ``c``, ``d`` (2-D float64),
+    ``dt`` (None when continuous), ``state_names``, ``input_names``, ``output_names``,
+    ``coordinate_names``, ``operating_point`` (``q``, ``qd``, ``u``, ``law_state``, ``time_s``,
+    ``residual``); ScenarioError naming ``linearize.at`` / ``linearize.outputs[i]``."""
+
+def modes(scenario_json: str, at_json: str, joints: str) -> Dict[str, Any]:
+    """The vibration modes at the operating point, ``joints`` ``"clamped"`` or ``"free"``:
+    ``frequency_hz``, ``damping_ratio`` (1-D, ascending), ``shapes`` (coordinates × modes),
+    ``tip`` (2 × modes), ``coordinate_names``, ``operating_point``."""
+
+def zoh(a: NDArray[np.float64], b: NDArray[np.float64],
+        dt: float) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The exact zero-order-hold discretization (A_d, B_d) of (A, B) at period ``dt``."""
 
 @final
 class Simulator:
