@@ -26,6 +26,7 @@ pub mod closed_loop;
 pub mod experiment;
 pub mod families;
 pub mod inputs;
+pub mod linear;
 pub mod metrics;
 mod record;
 pub mod reference;

@@ -434,6 +434,7 @@ fn laws<T, R, V, const L: usize, const N: usize>(
 where
     T: RealField + Copy,
     R: RigidLinks<T, L> + Clone + Send + 'static,
+    ElasticJointRobot<T, R, L, N>: flex_dyn::shape::LinkShapes<T, N>,
     V: Visit<T>,
 {
     let model = ControllerModel::from_robot(model);

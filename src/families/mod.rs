@@ -15,8 +15,9 @@ use crate::sensors::SensorChannels;
 use crate::setup::{c, start, Setup};
 use crate::ScenarioError;
 use flex_ctrl::laws::open_loop::OpenLoop;
-use flex_ctrl::{ClosedLoop, ControlLaw};
+use flex_ctrl::{ClosedLoop, ControlLaw, StateVector};
 use flex_dyn::nalgebra::{RealField, SVector};
+use flex_dyn::shape::LinkShapes;
 use flex_dyn::{Plant, State};
 
 /// How the loop reads the law's sensors from the plant state.
@@ -58,10 +59,10 @@ pub trait Visit<T: RealField + Copy> {
         experiment: Experiment<T, P, L, N, U, Y>,
     ) -> Self::Output
     where
-        P: Plant<T, N, U> + Send + 'static,
+        P: Plant<T, N, U> + LinkShapes<T, N> + Send + 'static,
         L: ControlLaw<T, U> + Send + 'static,
         L::Sensors: SensorChannels<T> + Send,
-        L::State: Send;
+        L::State: StateVector<T> + Send;
 }
 
 /// Builds the experiment of `s` (timing `setup`, from [`Setup::new`]) in the scalar `T` and
@@ -126,7 +127,7 @@ pub(crate) fn open_loop<T, P, V, const N: usize, const U: usize, const Y: usize>
 ) -> Result<V::Output, ScenarioError>
 where
     T: RealField + Copy,
-    P: Plant<T, N, U> + Send + 'static,
+    P: Plant<T, N, U> + LinkShapes<T, N> + Send + 'static,
     V: Visit<T>,
 {
     let x0 = start::<T, N>(s)?;

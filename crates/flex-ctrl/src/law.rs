@@ -35,6 +35,35 @@ pub trait ControlLaw<T: RealField + Copy, const U: usize> {
     }
 }
 
+/// A law's mutable state as a vector of reals: what a linear analysis differentiates the law
+/// with respect to (its integrators, filters, previous samples), and what a log can record.
+/// Flags (a filter's "primed") are not components: they keep the value they have.
+pub trait StateVector<T> {
+    /// How many reals the state holds.
+    const DIM: usize;
+
+    /// Component `index` (zero past the last).
+    fn component(&self, index: usize) -> T;
+
+    /// Sets component `index` (nothing past the last).
+    fn set_component(&mut self, index: usize, value: T);
+
+    /// The name of component `index` (`""` past the last).
+    fn component_name(index: usize) -> &'static str;
+}
+
+/// A law without state.
+impl<T: RealField + Copy> StateVector<T> for () {
+    const DIM: usize = 0;
+    fn component(&self, _index: usize) -> T {
+        T::zero()
+    }
+    fn set_component(&mut self, _index: usize, _value: T) {}
+    fn component_name(_index: usize) -> &'static str {
+        ""
+    }
+}
+
 /// A law's terms as named series, for recording and plotting what each part of a law did.
 pub trait NamedTerms<T> {
     /// Calls `f(name, values)` for every term, always in the same order and with the same

@@ -17,4 +17,4 @@ pub mod trajectory;
 mod validate;
 
 pub use closed_loop::{ClosedLoop, StepError};
-pub use law::{ControlLaw, NamedTerms, Output, TorqueLimits};
+pub use law::{ControlLaw, NamedTerms, Output, StateVector, TorqueLimits};

@@ -65,7 +65,12 @@ pub fn tanh<T: RealField + Copy>(x: T) -> T {
     match x.to_subset() {
         Some(v) if core::mem::size_of::<T>() == 8 => T::from_subset(&tanh_f64(v)),
         Some(v) if core::mem::size_of::<T>() == 4 => T::from_subset(&f64::from(tanh_f32(v as f32))),
-        _ => x.tanh(),
+        // Clamped as the f64 path is (1 − tanh 20 < ½ ulp(1)): a scalar whose own tanh is
+        // sinh/cosh (dual numbers) would give ∞/∞ = NaN far out.
+        _ => {
+            let bound = nalgebra::convert::<f64, T>(20.0);
+            x.clamp(-bound, bound).tanh()
+        }
     }
 }
 

@@ -44,6 +44,19 @@ pub trait LinkShapes<T: RealField + Copy, const N: usize> {
     fn motor_direction(&self, _q: &SVector<T, N>, _link: usize) -> Option<T> {
         None
     }
+
+    /// Curvature (1/m) of link `link`'s centerline at abscissa `x_m`, at `q`: what a strain
+    /// gauge there reads, divided by its distance from the neutral axis. Zero for rigid links
+    /// (the default).
+    fn link_curvature(&self, _q: &SVector<T, N>, _link: usize, _x_m: T) -> T {
+        T::zero()
+    }
+
+    /// Flexural rigidity EI (N m²) of link `link` (bending moment = EI · curvature); `None`
+    /// for rigid links (the default).
+    fn flexural_rigidity(&self, _link: usize) -> Option<T> {
+        None
+    }
 }
 
 /// Friction adds forces, not geometry: the shape is the wrapped plant's.
@@ -60,6 +73,14 @@ where
 
     fn link_point(&self, q: &SVector<T, N>, link: usize, x_m: T) -> Vector2<T> {
         self.plant().link_point(q, link, x_m)
+    }
+
+    fn link_curvature(&self, q: &SVector<T, N>, link: usize, x_m: T) -> T {
+        self.plant().link_curvature(q, link, x_m)
+    }
+
+    fn flexural_rigidity(&self, link: usize) -> Option<T> {
+        self.plant().flexural_rigidity(link)
     }
 
     fn motor_direction(&self, q: &SVector<T, N>, link: usize) -> Option<T> {

@@ -274,6 +274,31 @@ pub struct CompositeState<T: RealField + Copy, const LINKS: usize> {
     pub error_integral: SVector<T, LINKS>,
 }
 
+/// The integrator `∫e` of each link, in link order.
+impl<T: RealField + Copy, const LINKS: usize> crate::StateVector<T> for CompositeState<T, LINKS> {
+    const DIM: usize = LINKS;
+    fn component(&self, index: usize) -> T {
+        self.error_integral
+            .get(index)
+            .copied()
+            .unwrap_or_else(T::zero)
+    }
+    fn set_component(&mut self, index: usize, value: T) {
+        if let Some(e) = self.error_integral.get_mut(index) {
+            *e = value;
+        }
+    }
+    fn component_name(index: usize) -> &'static str {
+        const NAMES: [&str; 4] = [
+            "error_integral1",
+            "error_integral2",
+            "error_integral3",
+            "error_integral4",
+        ];
+        NAMES.get(index).copied().unwrap_or("error_integral")
+    }
+}
+
 /// The terms of one update, for plotting and debugging.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CompositeTerms<T: RealField + Copy, const LINKS: usize> {

@@ -225,6 +225,41 @@ pub struct NestedLoopState<T> {
     pub primed: bool,
 }
 
+/// The five reals in field order; `primed` is a flag, not a component.
+impl<T: RealField + Copy> crate::StateVector<T> for NestedLoopState<T> {
+    const DIM: usize = 5;
+    fn component(&self, index: usize) -> T {
+        match index {
+            0 => self.integral_nm,
+            1 => self.prev_tip_angle_rad,
+            2 => self.tip_rate_rad_s,
+            3 => self.reference_rad,
+            4 => self.reference_rate_rad_s,
+            _ => T::zero(),
+        }
+    }
+    fn set_component(&mut self, index: usize, value: T) {
+        match index {
+            0 => self.integral_nm = value,
+            1 => self.prev_tip_angle_rad = value,
+            2 => self.tip_rate_rad_s = value,
+            3 => self.reference_rad = value,
+            4 => self.reference_rate_rad_s = value,
+            _ => {}
+        }
+    }
+    fn component_name(index: usize) -> &'static str {
+        match index {
+            0 => "integral_nm",
+            1 => "prev_tip_angle_rad",
+            2 => "tip_rate_rad_s",
+            3 => "reference_rad",
+            4 => "reference_rate_rad_s",
+            _ => "",
+        }
+    }
+}
+
 /// The terms of one [`FeliuNestedLoops`] step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NestedLoopTerms<T> {

@@ -194,6 +194,12 @@ pub(super) fn shape<T: RealField + Copy>(beta: T, a: T, b: T, x: T) -> (T, T) {
     )
 }
 
+/// Curvature φ''(x) (1/m²) of the normalized mode shape: the second derivative of [`shape`].
+pub(super) fn curvature<T: RealField + Copy>(beta: T, a: T, b: T, x: T) -> T {
+    let bx = beta * x;
+    -(beta * beta) * (a * (bx.sin() + bx.sinh()) + b * (bx.cos() + bx.cosh()))
+}
+
 /// Modal analysis of one clamped-mass link. Errors only if the frequency equation does not
 /// yield M roots (non-physical data that slipped past validation).
 pub(crate) fn clamped_mass_modes<T: RealField + Copy, const M: usize>(

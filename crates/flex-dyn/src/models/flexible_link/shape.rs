@@ -5,7 +5,7 @@
 //! `(e_i, n_i)` turned by the link angle `α_i = a_iᵀ q` (the joint angles and the tip slopes of
 //! the links before), and the origin `o_i` the deflected tip of link i−1.
 
-use super::modal::shape;
+use super::modal::{curvature, shape};
 use super::{FlexibleLinkArm, LinkModes};
 use crate::fixed_cost;
 use crate::shape::LinkShapes;
@@ -26,6 +26,17 @@ impl<T: RealField + Copy, const M: usize> LinkModes<T, M> {
         }
         (phi, slope)
     }
+
+    /// The curvatures φ''_j(x) (1/m²) of the normalized mode shapes at abscissa `x_m`: the
+    /// bending moment of link deflection `w = Σ φ_j δ_j` is `EI Σ φ''_j δ_j`, and the surface
+    /// strain at half-thickness `c` is `c Σ φ''_j δ_j`.
+    pub fn curvatures_at(&self, x_m: T) -> [T; M] {
+        let mut kappa = [T::zero(); M];
+        for (j, k) in kappa.iter_mut().enumerate() {
+            *k = curvature(self.beta[j], self.coeff_sin[j], self.coeff_cos[j], x_m);
+        }
+        kappa
+    }
 }
 
 impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
@@ -40,6 +51,19 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize>
         let mut w = T::zero();
         for (j, p) in phi.iter().enumerate() {
             w += *p * q[Self::delta_index(i, j)];
+        }
+        w
+    }
+
+    /// The curvature `w_i''(x) = Σ_j φ''_ij(x) δ_ij` (1/m) of link `link` at abscissa `x_m` at
+    /// `q` (linear in δ: the small-deflection curvature the assumed modes carry). A `link` past
+    /// the last reads the last.
+    pub fn link_curvature(&self, q: &SVector<T, N>, link: usize, x_m: T) -> T {
+        let i = link.min(L - 1);
+        let kappa = self.modes[i].curvatures_at(x_m);
+        let mut w = T::zero();
+        for (j, k) in kappa.iter().enumerate() {
+            w += *k * q[Self::delta_index(i, j)];
         }
         w
     }
@@ -89,5 +113,14 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize> LinkSh
     /// [`FlexibleLinkArm::link_centerline`].
     fn link_point(&self, q: &SVector<T, N>, link: usize, x_m: T) -> Vector2<T> {
         self.link_centerline(q, link, x_m)
+    }
+
+    /// [`FlexibleLinkArm::link_curvature`].
+    fn link_curvature(&self, q: &SVector<T, N>, link: usize, x_m: T) -> T {
+        FlexibleLinkArm::link_curvature(self, q, link, x_m)
+    }
+
+    fn flexural_rigidity(&self, link: usize) -> Option<T> {
+        Some(self.params.links[link.min(L - 1)].flexural_rigidity_nm2)
     }
 }
