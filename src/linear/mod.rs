@@ -47,6 +47,59 @@ pub enum At {
     Pose(Vec<f64>),
 }
 
+impl At {
+    /// From JSON text (see [`At::from_json`]).
+    pub fn from_json_str(text: &str) -> Result<At, ScenarioError> {
+        let value: serde_json::Value = serde_json::from_str(text)
+            .map_err(|e| err("linearize.at", format!("not JSON: {e}")))?;
+        At::from_json(&value)
+    }
+
+    /// From JSON: `"initial"`, `"final"` or `{"q": [numbers]}`; errors name `linearize.at`.
+    pub fn from_json(value: &serde_json::Value) -> Result<At, ScenarioError> {
+        use serde_json::Value;
+        match value {
+            Value::String(s) if s == "initial" => Ok(At::Initial),
+            Value::String(s) if s == "final" => Ok(At::Final),
+            Value::Object(m) if m.len() == 1 && m.contains_key("q") => match &m["q"] {
+                Value::Array(v) => v
+                    .iter()
+                    .map(|x| x.as_f64().filter(|x| x.is_finite()))
+                    .collect::<Option<Vec<f64>>>()
+                    .map(At::Pose)
+                    .ok_or_else(|| {
+                        err(
+                            "linearize.at.q",
+                            format!("must be finite numbers, got {}", m["q"]),
+                        )
+                    }),
+                other => Err(err(
+                    "linearize.at.q",
+                    format!("must be a list of numbers, got {other}"),
+                )),
+            },
+            other => Err(err(
+                "linearize.at",
+                format!("must be \"initial\", \"final\" or {{\"q\": [...]}}, got {other}"),
+            )),
+        }
+    }
+}
+
+impl Joints {
+    /// From `"clamped"` or `"free"`; errors name `linearize.joints`.
+    pub fn from_name(name: &str) -> Result<Joints, ScenarioError> {
+        match name {
+            "clamped" => Ok(Joints::Clamped),
+            "free" => Ok(Joints::Free),
+            other => Err(err(
+                "linearize.joints",
+                format!("must be \"clamped\" or \"free\", got {other:?}"),
+            )),
+        }
+    }
+}
+
 /// What [`modes`] holds fixed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Joints {

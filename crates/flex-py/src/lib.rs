@@ -13,6 +13,7 @@
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+mod linear;
 mod shapes;
 mod simulator;
 
@@ -148,6 +149,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_json, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_toml, m)?)?;
     m.add_function(wrap_pyfunction!(shapes::shapes, m)?)?;
+    m.add_function(wrap_pyfunction!(linear::linearize, m)?)?;
+    m.add_function(wrap_pyfunction!(linear::modes, m)?)?;
+    m.add_function(wrap_pyfunction!(linear::zoh, m)?)?;
     m.add_class::<simulator::Simulator>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
