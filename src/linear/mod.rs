@@ -64,15 +64,17 @@ impl At {
             Value::Object(m) if m.len() == 1 && m.contains_key("q") => match &m["q"] {
                 Value::Array(v) => v
                     .iter()
-                    .map(|x| x.as_f64().filter(|x| x.is_finite()))
-                    .collect::<Option<Vec<f64>>>()
-                    .map(At::Pose)
-                    .ok_or_else(|| {
-                        err(
-                            "linearize.at.q",
-                            format!("must be finite numbers, got {}", m["q"]),
-                        )
-                    }),
+                    .enumerate()
+                    .map(|(i, x)| {
+                        x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+                            err(
+                                format!("linearize.at.q[{i}]"),
+                                format!("must be a finite number, got {x}"),
+                            )
+                        })
+                    })
+                    .collect::<Result<Vec<f64>, _>>()
+                    .map(At::Pose),
                 other => Err(err(
                     "linearize.at.q",
                     format!("must be a list of numbers, got {other}"),
@@ -87,13 +89,13 @@ impl At {
 }
 
 impl Joints {
-    /// From `"clamped"` or `"free"`; errors name `linearize.joints`.
+    /// From `"clamped"` or `"free"`; errors name `modes.joints`.
     pub fn from_name(name: &str) -> Result<Joints, ScenarioError> {
         match name {
             "clamped" => Ok(Joints::Clamped),
             "free" => Ok(Joints::Free),
             other => Err(err(
-                "linearize.joints",
+                "modes.joints",
                 format!("must be \"clamped\" or \"free\", got {other:?}"),
             )),
         }
@@ -269,13 +271,22 @@ pub fn simulated_period_jacobian(s: &Scenario, at: &At) -> Result<DMatrix<f64>, 
         .ok_or_else(|| err("linearize", "no closed loop"))
 }
 
+/// An error of the analysis behind [`modes`], placed under `modes.` (`modes.at`, …).
+pub fn for_modes(e: ScenarioError) -> ScenarioError {
+    match e.path.strip_prefix("linearize.") {
+        Some(rest) => err(format!("modes.{rest}"), e.message),
+        None => e,
+    }
+}
+
 /// The modes of the scenario's arm at the static equilibrium `at` (a pose, the start pose or
 /// the pose the run ends in), with the joints clamped or free.
 ///
 /// # Errors
-/// As [`linearize`]; `linearize.at` when the mass matrix is not positive definite there.
+/// As [`linearize`], under `modes.` (`modes.at`); `modes.at` when the mass matrix is not
+/// positive definite there.
 pub fn modes(s: &Scenario, at: &At, joints: Joints) -> Result<Modes, ScenarioError> {
-    let p = take_apart(s, at, Some(&[]), false)?;
+    let p = take_apart(s, at, Some(&[]), false).map_err(for_modes)?;
     let n = p.coordinate_names.len();
     let kept: Vec<usize> = match joints {
         Joints::Free => (0..n).collect(),
@@ -294,7 +305,7 @@ pub fn modes(s: &Scenario, at: &At, joints: Joints) -> Result<Modes, ScenarioErr
     let l_inv = l
         .clone()
         .try_inverse()
-        .ok_or_else(|| err("linearize.at", "the mass matrix is singular there"))?;
+        .ok_or_else(|| err("modes.at", "the mass matrix is singular there"))?;
     let sym = &l_inv * &stiffness * l_inv.transpose();
     let sym = (&sym + sym.transpose()) * 0.5;
     let eig = SymmetricEigen::new(sym);

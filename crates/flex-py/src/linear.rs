@@ -89,7 +89,10 @@ pub(crate) fn modes<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let outcome = py.detach(move || {
         guarded(|| {
-            let (s, at) = parse(&scenario_json, &at_json)?;
+            let (s, at) = parse(&scenario_json, &at_json).map_err(|e| match e {
+                FlexarmError::Scenario(e) => FlexarmError::Scenario(linear::for_modes(e)),
+                other => other,
+            })?;
             let joints = Joints::from_name(&joints)?;
             Ok(linear::modes(&s, &at, joints)?)
         })
