@@ -109,6 +109,9 @@ pub(crate) fn modes<'py>(
     Ok(d)
 }
 
+/// Two numpy matrices: (A_d, B_d).
+type MatrixPair<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
+
 /// Exact zero-order-hold discretization of (A, B) at `dt`.
 #[pyfunction]
 pub(crate) fn zoh<'py>(
@@ -116,7 +119,7 @@ pub(crate) fn zoh<'py>(
     a: PyReadonlyArray2<'py, f64>,
     b: PyReadonlyArray2<'py, f64>,
     dt: f64,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+) -> PyResult<MatrixPair<'py>> {
     let (a, b) = (a.as_array(), b.as_array());
     let n = a.nrows();
     let bad = |msg: String| {
