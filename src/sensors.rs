@@ -42,6 +42,19 @@ impl<T: RealField + Copy, const L: usize, const M: usize> SensorChannels<T>
     }
 }
 
+/// The state-feedback law reads the whole state as one channel.
+impl<T: RealField + Copy, const X: usize> SensorChannels<T>
+    for flex_ctrl::laws::state_feedback::FullState<T, X>
+{
+    const CHANNELS: &'static [&'static str] = &["state"];
+    fn channel_mut(&mut self, i: usize) -> &mut [T] {
+        match i {
+            0 => self.0.as_mut_slice(),
+            _ => &mut [],
+        }
+    }
+}
+
 impl<T: RealField + Copy> SensorChannels<T> for TipSensors<T> {
     const CHANNELS: &'static [&'static str] = &["theta_rad", "theta_rate_rad_s", "tip_position_m"];
     fn channel_mut(&mut self, i: usize) -> &mut [T] {

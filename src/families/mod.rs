@@ -6,6 +6,7 @@
 
 pub mod elastic_joint;
 pub mod flexible_arm;
+pub mod state_feedback;
 pub mod two_segment;
 
 use crate::inputs::InputSignal;

@@ -165,6 +165,17 @@ pub(super) fn build<T: RealField + Copy, V: Visit<T>>(
     if let ControllerSpec::OpenLoop(o) = &s.controller.law {
         return super::open_loop::<T, _, V, 2, 1, 1>(s, setup, o, plant, output::<T>, names, v);
     }
+    if let ControllerSpec::StateFeedback(f) = &s.controller.law {
+        return super::state_feedback::build::<T, _, V, 2, 1, 4, 1>(
+            s,
+            setup,
+            f,
+            plant,
+            output::<T>,
+            names,
+            v,
+        );
+    }
     let (model, model_path) = match &s.controller.model {
         None => (plant, "plant"),
         Some(PlantSpec::TwoSegment(m)) => (arm::<T>(m, "controller.model")?, "controller.model"),

@@ -19,6 +19,7 @@ pub use crate::families::flexible_arm::{
     BandwidthSpec, CheongChungYoumSpec, DampingSpec, DeLucaSicilianoSpec, FeliuSpec,
     FlexibleArmSpec, FrictionSpec, GravityCompensationSpec, LinkSpec,
 };
+pub use crate::families::state_feedback::{IntegralSpec, StateFeedbackSpec};
 pub use crate::families::two_segment::{
     DeformationOrder, InversionSpec, RegulatorSpec, TwoSegmentSpec,
 };
@@ -242,6 +243,8 @@ pub enum ControllerSpec {
     RobustComposite(RobustCompositeSpec),
     /// No feedback: the torque is the `signals`, one per actuator.
     OpenLoop(OpenLoopSpec),
+    /// `u = u* + K (x* − x)` (+ integral action): an LQR or a pole placement's gain.
+    StateFeedback(StateFeedbackSpec),
 }
 
 impl ControllerSpec {
@@ -261,6 +264,7 @@ impl ControllerSpec {
             Self::SpongComposite(_) => "spong_composite",
             Self::RobustComposite(_) => "robust_composite",
             Self::OpenLoop(_) => "open_loop",
+            Self::StateFeedback(_) => "state_feedback",
         }
     }
 }

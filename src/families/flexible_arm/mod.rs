@@ -452,6 +452,28 @@ pub(super) fn build<T: RealField + Copy, V: Visit<T>>(
             coordinate_names::<2>(),
             v,
         ),
+        (ControllerSpec::StateFeedback(f), 1) => {
+            super::state_feedback::build::<T, _, V, 3, 1, 6, 2>(
+                s,
+                setup,
+                f,
+                self::plant::<T, 1, 3>(&plant, setup)?,
+                tip_position::<T, 1, 3>,
+                coordinate_names::<1>(),
+                v,
+            )
+        }
+        (ControllerSpec::StateFeedback(f), _) => {
+            super::state_feedback::build::<T, _, V, 6, 2, 12, 2>(
+                s,
+                setup,
+                f,
+                self::plant::<T, 2, 6>(&plant, setup)?,
+                tip_position::<T, 2, 6>,
+                coordinate_names::<2>(),
+                v,
+            )
+        }
         (ControllerSpec::DelucaSiciliano(c), 1) => {
             laws::deluca_siciliano::<T, V, 1, 3>(s, setup, c, &plant, model, v)
         }

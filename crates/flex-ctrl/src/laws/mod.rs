@@ -13,7 +13,9 @@
 //!   inversion counter-example for the one-link two-segment arm (De Luca–Lanari–Ulivi, seed 002);
 //! - [`elastic_joint_composite`]: rigid-model law, Spong's composite law and the robust
 //!   composite law (PID + manifold corrective + fast PD) for elastic-joint robots
-//!   (Taghirad–Khosravi with Spong, seed 004).
+//!   (Taghirad–Khosravi with Spong, seed 004);
+//! - [`state_feedback`]: `u = u* + K (x* − x)` with optional integral action, the law an LQR
+//!   or a pole placement on the linearized arm produces.
 
 pub mod cheong_chung_youm;
 pub mod deluca_siciliano;
@@ -21,3 +23,4 @@ pub mod elastic_joint_composite;
 pub mod feliu_nested_loops;
 pub mod open_loop;
 pub mod output_regulation;
+pub mod state_feedback;
