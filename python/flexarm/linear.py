@@ -468,7 +468,9 @@ class Modes:
     mode's shape, scaled so that its largest entry is 1; ``tip`` (2 × modes, or None): the tip
     x, y displacement of the mass-normalised mode; ``coordinate_names`` the rows of
     ``shapes``; ``joints`` ``"clamped"`` or ``"free"`` (``"model"`` for the modes of a
-    :class:`LinearModel`).
+    :class:`LinearModel`). A mode that is unstable (the pose is not a stable equilibrium: a
+    negative stiffness) has a negative frequency, −√|ω²|/2π, and a NaN damping ratio;
+    ``rigid_body_modes`` counts the zero-frequency modes left out.
     """
 
     frequency_hz: np.ndarray
@@ -478,6 +480,8 @@ class Modes:
     coordinate_names: Tuple[str, ...] = ()
     operating_point: Optional[OperatingPoint] = None
     joints: str = "clamped"
+    #: Rigid-body modes (zero frequency) left out of the arrays.
+    rigid_body_modes: int = 0
 
     def __post_init__(self) -> None:
         setter = object.__setattr__
@@ -504,7 +508,7 @@ class Modes:
                    shapes=raw["shapes"], tip=None if tip is None else tip,
                    coordinate_names=tuple(raw.get("coordinate_names", ())),
                    operating_point=None if point is None else OperatingPoint.from_dict(point),
-                   joints=joints)
+                   joints=joints, rigid_body_modes=int(raw.get("rigid_body_modes", 0)))
 
 
 # ------------------------------------------------------------------------------ from a scenario
@@ -592,6 +596,24 @@ def _joints(joints: Any, function: str) -> str:
     return joints
 
 
+def _native_modes(text: str, at_json: str, joints: str, function: str) -> Dict[str, Any]:
+    """``_native.modes``; its errors of the operating point and the joints (``modes.at``,
+    ``modes.joints``; ``linearize.*`` from a build before they were renamed) named after the
+    function called (``modes_sweep.joints``)."""
+    try:
+        return _native.modes(text, at_json, joints)
+    except ScenarioError as e:
+        for prefix in ("modes", "linearize"):
+            for field in ("at", "joints"):
+                native = f"{prefix}.{field}"
+                if e.path == native or e.path.startswith((native + ".", native + "[")):
+                    path = function + e.path[len(prefix):]
+                    if path == e.path:
+                        raise
+                    raise ScenarioError(f"{path}: {e.message}", path, e.message) from None
+        raise
+
+
 def modes(scenario: Scenario, at: At = "initial", joints: str = "clamped") -> Modes:
     """The vibration modes of a scenario's assembled arm at a pose (``at`` as in
     :func:`linearize`), about its static equilibrium there: with the joints ``"clamped"``
@@ -600,7 +622,7 @@ def modes(scenario: Scenario, at: At = "initial", joints: str = "clamped") -> Mo
     naming ``modes.at`` or ``modes.joints``."""
     text, _ = _scenario_text(scenario)
     joints = _joints(joints, "modes")
-    raw = _native.modes(text, _at_json(at, "modes"), joints)
+    raw = _native_modes(text, _at_json(at, "modes"), joints, "modes")
     return Modes.from_native(raw, joints)
 
 
@@ -621,7 +643,7 @@ def modes_sweep(scenario: Scenario, coordinate: str, angles_rad: Any,
     if angles.ndim != 1 or not np.all(np.isfinite(angles)):
         raise ScenarioError("modes_sweep.angles_rad: must be a 1-D sequence of finite angles",
                             "modes_sweep.angles_rad", "must be a 1-D sequence of finite angles")
-    start = _native.modes(text, json.dumps("initial"), joints)
+    start = _native_modes(text, json.dumps("initial"), joints, "modes_sweep")
     names = list(start["coordinate_names"])
     pose = [i for i, n in enumerate(names) if _POSE.fullmatch(n)]
     if not isinstance(coordinate, str) or coordinate not in [names[i] for i in pose]:
@@ -635,7 +657,8 @@ def modes_sweep(scenario: Scenario, coordinate: str, angles_rad: Any,
     for angle in angles:
         q = {i: float(q0[i]) for i in pose}
         q[which] = float(angle)
-        raw = _native.modes(text, json.dumps({"q": [q[i] for i in pose]}), joints)
+        raw = _native_modes(text, json.dumps({"q": [q[i] for i in pose]}), joints,
+                            "modes_sweep")
         rows.append(np.asarray(raw["frequency_hz"], dtype=np.float64))
     if not rows:
         return np.empty((0, len(np.asarray(start["frequency_hz"]))))

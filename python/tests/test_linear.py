@@ -15,7 +15,7 @@ import sys
 import textwrap
 import warnings
 from pathlib import Path
-from typing import Any, Dict, Tuple
+from typing import Any, Dict, List, Tuple
 
 import numpy as np
 import pytest
@@ -24,9 +24,7 @@ import flexarm
 from flexarm import LinearModel, ScenarioError
 from flexarm.identification import FrequencyData, result_output
 
-signal = pytest.importorskip("scipy.signal")
-
-from conftest import small  # noqa: E402
+signal = pytest.importorskip("scipy.signal")  # the test extra installs scipy
 
 
 # ------------------------------------------------------------------------------ hand models
@@ -153,7 +151,6 @@ def test_model_modes_of_two_masses_match_the_generalized_eigenproblem() -> None:
         assert np.max(modes.shapes[:, j]) == pytest.approx(1.0)
 
 
-@pytest.mark.skipif(not hasattr(flexarm._native, "zoh"), reason="flexarm._native.zoh not built yet")
 def test_discretize_matches_scipy_zoh() -> None:
     model = mass_spring()
     for dt in (1e-3, 0.02, 0.3):
@@ -498,11 +495,7 @@ def test_scipy_is_not_a_base_dependency(repo: Path) -> None:
 
 # ------------------------------------------------------------------------------ scenarios
 
-native = pytest.mark.skipif(not hasattr(flexarm._native, "linearize"),
-                            reason="flexarm._native.linearize not built yet")
 
-
-@native
 def test_the_closed_loop_of_eq8_at_its_final_state_is_stable() -> None:
     model = flexarm.linearize("deluca_siciliano_eq8", at="final", closed_loop=True)
     assert model.kind == "closed_loop"
@@ -518,7 +511,6 @@ def test_the_closed_loop_of_eq8_at_its_final_state_is_stable() -> None:
     assert all(r["damping_ratio"] > 0 for r in model.pole_table())
 
 
-@native
 def test_the_plant_model_of_the_two_link_arm() -> None:
     model = flexarm.linearize("deluca_siciliano_eq8")
     names = list(model.coordinate_names)
@@ -549,7 +541,6 @@ def test_the_plant_model_of_the_two_link_arm() -> None:
                        np.sort(np.abs(np.exp(model.poles() * 1e-3))), rtol=1e-9)
 
 
-@native
 def test_modes_of_the_two_link_arm_are_positive_and_ascending() -> None:
     for joints in ("clamped", "free"):
         modes = flexarm.modes("deluca_siciliano_eq8", at={"q": [-math.pi / 4, 0.0]},
@@ -568,7 +559,6 @@ def test_modes_of_the_two_link_arm_are_positive_and_ascending() -> None:
     assert np.allclose(clamped.shapes[theta], 0.0, atol=1e-12)
 
 
-@native
 def test_modes_sweep_is_modes_at_each_angle() -> None:
     angles = np.radians([0.0, 45.0, 90.0])
     sweep = flexarm.modes_sweep("deluca_siciliano_eq8", "theta2", angles)
@@ -584,7 +574,6 @@ def test_modes_sweep_is_modes_at_each_angle() -> None:
     assert e.value.path == "modes_sweep.coordinate"
 
 
-@native
 @pytest.mark.parametrize("call, path", [
     (lambda: flexarm.linearize("deluca_siciliano_eq8", at="middle"), "linearize.at"),
     (lambda: flexarm.linearize("deluca_siciliano_eq8", at=object()), "linearize.at"),
@@ -597,6 +586,11 @@ def test_modes_sweep_is_modes_at_each_angle() -> None:
     (lambda: flexarm.modes("deluca_siciliano_eq8", joints="locked"), "modes.joints"),
     (lambda: flexarm.modes("deluca_siciliano_eq8", joints=1), "modes.joints"),
     (lambda: flexarm.modes("deluca_siciliano_eq8", at="middle"), "modes.at"),
+    (lambda: flexarm.modes("deluca_siciliano_eq8", at={"q": [0.0]}), "modes.at"),
+    (lambda: flexarm.modes_sweep("deluca_siciliano_eq8", "theta2", [0.0], joints="locked"),
+     "modes_sweep.joints"),
+    (lambda: flexarm.linearize("deluca_siciliano_eq8", outputs=["moment1@99"]),
+     "linearize.outputs[0]"),
 ])
 def test_bad_requests_name_their_path(call: Any, path: str) -> None:
     with pytest.raises(ScenarioError) as e:
@@ -605,16 +599,13 @@ def test_bad_requests_name_their_path(call: Any, path: str) -> None:
     assert path in str(e.value)
 
 
-@native
 def test_a_pose_of_the_wrong_length_is_named() -> None:
     with pytest.raises(ScenarioError) as e:
         flexarm.linearize("deluca_siciliano_eq8", at={"q": [0.0, 0.0, 0.0]})
     assert e.value.path.startswith("linearize.at")
 
 
-@native
-def test_linearize_takes_every_form_of_scenario(base_scenario: Dict[str, Any],
-                                                tmp_path: Path) -> None:
+def test_linearize_takes_every_form_of_scenario(tmp_path: Path) -> None:
     from_name = flexarm.linearize("deluca_siciliano_eq8")
     path = tmp_path / "s.json"
     path.write_text(json.dumps(flexarm.load_scenario("deluca_siciliano_eq8")))
@@ -623,31 +614,94 @@ def test_linearize_takes_every_form_of_scenario(base_scenario: Dict[str, Any],
     assert from_name.name == "deluca_siciliano_eq8"
     with pytest.raises(ScenarioError, match="unknown scenario name"):
         flexarm.linearize("no_such_scenario")
-    assert small(base_scenario)["duration_s"] == 0.05
 
 
-@native
-def test_identified_open_loop_response_matches_the_plant_model() -> None:
-    # The one-link Feliu arm, open loop, excited by a multisine about its initial pose.
-    scenario: Dict[str, Any] = flexarm.load_scenario("feliu_joint_pd")  # type: ignore[assignment]
-    rate = float(scenario["control_rate_hz"])
-    period_s = 10.0
-    bins = np.arange(1, 160)  # 0.1 … 15.9 Hz
-    phases = np.random.default_rng(5).uniform(0, 2 * np.pi, len(bins))
-    model = flexarm.linearize(scenario, at="initial")
-    hold = model.operating_point.u.tolist() if model.operating_point is not None else [0.0]
-    scenario = dict(scenario)
-    scenario["controller"] = {"kind": "open_loop", "signals": [{
-        "kind": "multisine", "amplitudes": [0.02] * 16, "frequencies_hz": (bins[:16] / period_s).tolist(),
-        "phases_rad": phases[:16].tolist(), "offset": hold[0]}]}
-    scenario.pop("reference", None)
+def _peaks(values: np.ndarray, minima: bool = False) -> List[int]:
+    v = -values if minima else values
+    return [i for i in range(1, len(v) - 1) if v[i] > v[i - 1] and v[i] >= v[i + 1]]
+
+
+@pytest.mark.parametrize("name, amplitude, fmax", [
+    ("feliu_joint_pd", 0.02, 25.0),        # peaks 1.5 and 21 Hz
+    ("deluca_siciliano_eq8", 0.1, 20.0),   # peaks 0.9 and 9.4 Hz
+])
+def test_identified_closed_loop_response_matches_the_model(name: str, amplitude: float,
+                                                           fmax: float) -> None:
+    """Identified in closed loop, about the set point: a multisine torque disturbance on
+    actuator 1 (tones on every 0.05 Hz bin from 0.2 Hz to fmax, random phases, one table
+    sample per control period) and the H1 estimate from that signal to the tip's y, against
+    the discrete closed loop linearized at the run's end (the scenario without the
+    disturbance: a disturbance's value at the end time moves the fixed point)."""
+    scenario: Dict[str, Any] = dict(flexarm.load_scenario(name))
     scenario.pop("validation", None)
-    scenario["duration_s"] = 4 * period_s
+    if name == "feliu_joint_pd":
+        # Coulomb friction (tanh over 1 mrad/s) is no linear element; the torque limit neither.
+        scenario["plant"] = {k: v for k, v in scenario["plant"].items()
+                             if k != "joint_friction"}
+        scenario["actuator"] = {"torque_limit_nm": [1e6]}
+    model = flexarm.linearize(scenario, at="final", closed_loop=True)
+    assert model.is_stable() and model.dt is not None
+    dt, period_s, periods = model.dt, 20.0, 4
+    bins = np.arange(round(0.2 * period_s), round(fmax * period_s) + 1)
+    phases = np.random.default_rng(5).uniform(0, 2 * np.pi, len(bins))
+    t = np.arange(round(periods * period_s / dt) + 1) * dt
+    w = amplitude * np.sin(2 * np.pi * np.outer(t, bins / period_s) + phases).sum(axis=1) / \
+        math.sqrt(len(bins))
+    signals = [{"kind": "table", "times_s": t.tolist(), "values": w.tolist()}]
+    signals += [{"kind": "constant", "value": 0.0}] * (model.n_inputs - 1)
+    scenario["disturbance"] = {"signals": signals}
+    scenario["duration_s"] = periods * period_s
     result = flexarm.simulate(scenario)
     assert not result.diverged
-    data = flexarm.identify(result, 0, "tip_y", start_s=period_s,
-                            nperseg=int(period_s * rate), noverlap=0, window="boxcar")
-    tones = bins[:16] / period_s
-    k = [int(np.argmin(np.abs(data.frequency_hz - t))) for t in tones]
-    mag, _ = model.frequency_response(data.frequency_hz[k], 0, "tip_y")
-    assert np.max(np.abs(data.magnitude_db[k] - mag)) < 1.0
+    data = flexarm.identify(result, 0, "tip_y", source="signal", start_s=period_s,
+                            nperseg=round(period_s / dt), noverlap=0, window="boxcar")
+    tones = np.isin(np.round(data.frequency_hz * period_s).astype(int), bins)
+    f, h = data.frequency_hz[tones], data.response[tones]
+    assert np.min(data.coherence[tones]) > 0.999
+    mag, phase = model.frequency_response(f, 0, "tip_y")
+    fine = np.logspace(math.log10(0.2), math.log10(fmax), 20001)
+    fine_mag, _ = model.frequency_response(fine, 0, "tip_y")
+    anti = fine[_peaks(fine_mag, minima=True)]
+    away = (f <= 20.0) & np.all(np.abs(f[:, None] / anti[None, :] - 1) > 0.1, axis=1)
+    assert np.count_nonzero(away) > 0.7 * np.count_nonzero(f <= 20.0)
+    assert np.max(np.abs(20 * np.log10(np.abs(h[away])) - mag[away])) < 1.0
+    # The signal is a function of time, the model's input is held over each period: half a
+    # period of delay between them, 3.6° at 20 Hz.
+    dphase = (np.degrees(np.angle(h[away])) - phase[away] + 180) % 360 - 180
+    assert np.max(np.abs(dphase)) < 5.0
+    # The first two resonances, the identified one by a parabola through its three tones (dB).
+    model_peaks = fine[_peaks(fine_mag)][:2]
+    assert len(model_peaks) == 2, model_peaks
+    db = 20 * np.log10(np.abs(h))
+    step = f[1] - f[0]
+    for peak in model_peaks:
+        j = int(np.argmin(np.abs(f - peak)))
+        j += int(np.argmax(db[j - 1:j + 2])) - 1
+        y0, y1, y2 = db[j - 1:j + 2]
+        found = f[j] + 0.5 * (y0 - y2) / (y0 - 2 * y1 + y2) * step
+        assert abs(found / peak - 1) < 0.01, (peak, found)
+
+
+def test_closed_loop_models_state_names_reach_python_control() -> None:
+    control = pytest.importorskip("control")
+    model = flexarm.linearize("deluca_siciliano_eq8", at="final", closed_loop=True)
+    system = model.to_control()
+    assert system.dt == model.dt and system.nstates == model.n_states
+    assert list(system.state_labels) == [n.replace(".", "_") for n in model.state_names]
+    assert np.allclose(np.sort_complex(control.poles(system)), np.sort_complex(model.poles()))
+    f = np.array([0.5, 2.0, 9.0])
+    ours = model.response(f, [0], ["tip_y"])[:, 0, 0]
+    theirs = control.frequency_response(system[model.output_index("tip_y"), 0],
+                                        2 * np.pi * f).complex
+    assert np.allclose(np.asarray(theirs).ravel(), ours, rtol=1e-9)
+
+
+def test_plant_poles_agree_with_free_modes() -> None:
+    # The plant held at its equilibrium torque is the arm with free joints: each lightly
+    # damped pole pair of A sits at a free mode's frequency (damping moves it by < 1 %).
+    plant = flexarm.linearize("deluca_siciliano_eq8", at={"q": [-math.pi / 4, 0.0]})
+    free = flexarm.modes("deluca_siciliano_eq8", at={"q": [-math.pi / 4, 0.0]}, joints="free")
+    from_a = plant.modes()
+    assert len(from_a) == len(free) == 6
+    assert np.allclose(from_a.frequency_hz, free.frequency_hz, rtol=1e-2)
+    assert np.allclose(from_a.damping_ratio, free.damping_ratio, rtol=0.05, atol=1e-3)

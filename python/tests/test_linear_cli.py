@@ -15,9 +15,6 @@ import pytest
 import flexarm
 from flexarm.__main__ import main
 
-native = pytest.mark.skipif(not hasattr(flexarm._native, "linearize"),
-                            reason="flexarm._native.linearize not built yet")
-
 SCENARIO = "deluca_siciliano_eq8"
 
 
@@ -60,7 +57,6 @@ def test_the_commands_are_listed_in_the_help() -> None:
         assert option in run.stdout
 
 
-@native
 def test_linearize_writes_the_model_and_prints_the_poles(tmp_path: Path) -> None:
     out = tmp_path / "model.json"
     run = subprocess.run(
@@ -89,7 +85,6 @@ def test_linearize_writes_the_model_and_prints_the_poles(tmp_path: Path) -> None
     assert f"{first['frequency_hz']:.6g}" in pole_lines[0]
 
 
-@native
 def test_linearize_takes_outputs_and_a_pose(tmp_path: Path,
                                             capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "m.json"
@@ -110,7 +105,6 @@ def test_linearize_takes_outputs_and_a_pose(tmp_path: Path,
     assert "unknown scenario name" in errors(capsys)[0]
 
 
-@native
 def test_bode_writes_the_response_and_the_plot(tmp_path: Path) -> None:
     out, png = tmp_path / "bode.json", tmp_path / "bode.png"
     run = subprocess.run(
@@ -137,7 +131,6 @@ def test_bode_writes_the_response_and_the_plot(tmp_path: Path) -> None:
         assert mag[k] >= mag[k - 1] and mag[k] >= mag[k + 1]
 
 
-@native
 def test_bode_of_the_closed_loop_stays_below_nyquist(tmp_path: Path,
                                                      capsys: pytest.CaptureFixture[str]
                                                      ) -> None:
