@@ -20,6 +20,7 @@
 //!   actuated coordinates removed when the joints are clamped, held torque when free.
 
 mod analysis;
+pub mod design;
 pub mod dual;
 pub mod model;
 pub mod outputs;
