@@ -82,7 +82,7 @@ pub fn dlqr(
     let gain = (r + &btp * b).try_inverse().ok_or("R + BᵀPB is singular")? * &btp * a;
     let residual = a.transpose() * &p * a - a.transpose() * &p * b * &gain + q - &p;
     let relative_residual = residual.amax() / p.amax().max(f64::MIN_POSITIVE);
-    if !(relative_residual < 1e-6) {
+    if relative_residual.is_nan() || relative_residual >= 1e-6 {
         return Err(format!(
             "no convergence in {iterations} doublings (relative residual {relative_residual:.3e}): \
              (A, B) not stabilizable or (Q, A) not detectable"
