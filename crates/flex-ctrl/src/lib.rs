@@ -6,12 +6,15 @@
 //!
 //! [`trajectory`] holds the reference generators the laws track: polynomials from boundary
 //! conditions, sinusoids, the two-exponential reference of seed 004 and straight Cartesian
-//! paths, each yielding position and derivatives up to the 5th order.
+//! paths, each yielding position and derivatives up to the 5th order. [`shaping`] holds input
+//! shapers (ZV, ZVD, ZVDD, EI, two-hump EI, multi-mode convolutions) applied to a reference or,
+//! through a fixed-capacity delay line, to any sampled signal.
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod closed_loop;
 pub mod law;
 pub mod laws;
+pub mod shaping;
 pub mod signal;
 pub mod trajectory;
 mod validate;
