@@ -20,7 +20,7 @@ arrays. See :func:`simulate`, :func:`simulate_many`, :func:`load_scenario`,
 
 from __future__ import annotations
 
-from . import _native
+from . import _native, design
 from ._core import (
     Metrics,
     Result,
@@ -45,6 +45,7 @@ from .simulator import Simulator
 __version__: str = _native.__version__
 
 __all__ = [
+    "design",
     "Simulator",
     "FlexarmError",
     "FrequencyData",

@@ -51,6 +51,8 @@ __all__ = [
     "ChirpSignal",
     "MultisineSignal",
     "OpenLoopController",
+    "StateFeedbackController",
+    "StateFeedbackIntegral",
     "PlanarLinkDict",
     "PlantDict",
     "PlantModelDict",
@@ -417,11 +419,32 @@ class OpenLoopController(_OpenLoopRequired, _ModelField):
     """``controller.kind = "open_loop"``: the torque is ``signals``, one per actuator."""
 
 
+class StateFeedbackIntegral(TypedDict):
+    """``controller.integral`` of ``state_feedback``: K_i ∫(q* − q) on named coordinates."""
+
+    coordinates: List[str]
+    gain: List[Vector]
+
+
+class _StateFeedbackRequired(TypedDict):
+    kind: Literal["state_feedback"]
+    gain: List[Vector]
+    state: Vector
+    torque: Vector
+
+
+class StateFeedbackController(_StateFeedbackRequired, total=False):
+    """``controller.kind = "state_feedback"``: u = u* + K (x* − x) (flexarm.design)."""
+
+    integral: StateFeedbackIntegral
+
+
 #: ``controller``: one TypedDict per law.
 ControllerDict = Union[DelucaSicilianoController, CheongChungYoumController,
                        RegulatorController, InversionController, FeliuController,
                        ElasticJointRigidController, SpongCompositeController,
-                       RobustCompositeController, OpenLoopController]
+                       RobustCompositeController, OpenLoopController,
+                       StateFeedbackController]
 
 # ----------------------------------------------------------------------------- reference
 

@@ -266,6 +266,7 @@ pub const CONTROLLER_KINDS: &[&str] = &[
     "spong_composite",
     "robust_composite",
     "open_loop",
+    "state_feedback",
 ];
 /// Reference kinds.
 pub const REFERENCE_KINDS: &[&str] = &[
@@ -327,6 +328,7 @@ fn parse_controller(value: Value, plant_kind: &str) -> Result<ControllerSection,
         "spong_composite" => ControllerSpec::SpongComposite(typed(v, path)?),
         "robust_composite" => ControllerSpec::RobustComposite(typed(v, path)?),
         "open_loop" => ControllerSpec::OpenLoop(typed(v, path)?),
+        "state_feedback" => ControllerSpec::StateFeedback(typed(v, path)?),
         other => return Err(unknown_kind(path, other, CONTROLLER_KINDS)),
     };
     Ok(ControllerSection { law, model })
