@@ -232,3 +232,47 @@ fn every_shipped_closed_loop_allocates_nothing_with_the_imex_step() {
         }
     }
 }
+
+/// 10⁵ samples of a ZVD shaper's delay line (on a 2-vector) and of the state-feedback law,
+/// in `T`: the counts of allocations.
+fn shaper_and_state_feedback_allocations<T: RealField + Copy>() -> (usize, usize) {
+    use flexarm::ctrl::laws::state_feedback::{FullState, StateFeedback};
+    use flexarm::ctrl::shaping::{Mode, Shaper};
+    use flexarm::ctrl::TorqueLimits;
+    use flexarm::dyn_core::nalgebra::SMatrix;
+    let c = |x: f64| flexarm::dyn_core::nalgebra::convert::<f64, T>(x);
+    let mode = Mode::from_hz(c(2.0), c(0.05)).unwrap();
+    let shaper = Shaper::<T, 3>::zvd(&mode).unwrap();
+    let discrete = shaper.discretize::<6, 1024>(c(1e-3)).unwrap();
+    let mut line = discrete.initial_state(SVector::<T, 2>::zeros());
+    let shaping = allocations_during(|| {
+        for k in 0..100_000 {
+            let x = SVector::<T, 2>::new(c((k % 7) as f64), c(1.0));
+            black_box(discrete.apply(&mut line, black_box(x)));
+        }
+    });
+    let law = StateFeedback::<T, 12, 2, 2>::with_integral(
+        SMatrix::from_fn(|i, j| c((i + j) as f64 * 0.1)),
+        SVector::zeros(),
+        SVector::zeros(),
+        SMatrix::from_fn(|i, j| if i == j { T::one() } else { T::zero() }),
+        SMatrix::from_fn(|i, j| if i == j { c(0.5) } else { T::zero() }),
+        c(1e-3),
+        TorqueLimits::symmetric(SVector::from_element(c(10.0))).unwrap(),
+    )
+    .unwrap();
+    let mut s = law.initial_state();
+    let feedback = allocations_during(|| {
+        for k in 0..100_000 {
+            let x = FullState(SVector::<T, 12>::from_element(c((k % 5) as f64 * 0.01)));
+            black_box(law.update(&mut s, T::zero(), black_box(&x)));
+        }
+    });
+    (shaping, feedback)
+}
+
+#[test]
+fn the_shaper_and_the_state_feedback_law_allocate_nothing() {
+    assert_eq!(shaper_and_state_feedback_allocations::<f64>(), (0, 0));
+    assert_eq!(shaper_and_state_feedback_allocations::<f32>(), (0, 0));
+}
