@@ -35,6 +35,7 @@ mod ldlt;
 pub mod models;
 pub mod plant;
 pub mod random;
+pub mod sensors;
 pub mod shape;
 pub mod validate;
 
