@@ -616,70 +616,9 @@ def test_linearize_takes_every_form_of_scenario(tmp_path: Path) -> None:
         flexarm.linearize("no_such_scenario")
 
 
-def _peaks(values: np.ndarray, minima: bool = False) -> List[int]:
-    v = -values if minima else values
-    return [i for i in range(1, len(v) - 1) if v[i] > v[i - 1] and v[i] >= v[i + 1]]
-
-
-@pytest.mark.parametrize("name, amplitude, fmax", [
-    ("feliu_joint_pd", 0.02, 25.0),        # peaks 1.5 and 21 Hz
-    ("deluca_siciliano_eq8", 0.1, 20.0),   # peaks 0.9 and 9.4 Hz
-])
-def test_identified_closed_loop_response_matches_the_model(name: str, amplitude: float,
-                                                           fmax: float) -> None:
-    """Identified in closed loop, about the set point: a multisine torque disturbance on
-    actuator 1 (tones on every 0.05 Hz bin from 0.2 Hz to fmax, random phases, one table
-    sample per control period) and the H1 estimate from that signal to the tip's y, against
-    the discrete closed loop linearized at the run's end (the scenario without the
-    disturbance: a disturbance's value at the end time moves the fixed point)."""
-    scenario: Dict[str, Any] = dict(flexarm.load_scenario(name))
-    scenario.pop("validation", None)
-    if name == "feliu_joint_pd":
-        # Coulomb friction (tanh over 1 mrad/s) is no linear element; the torque limit neither.
-        scenario["plant"] = {k: v for k, v in scenario["plant"].items()
-                             if k != "joint_friction"}
-        scenario["actuator"] = {"torque_limit_nm": [1e6]}
-    model = flexarm.linearize(scenario, at="final", closed_loop=True)
-    assert model.is_stable() and model.dt is not None
-    dt, period_s, periods = model.dt, 20.0, 4
-    bins = np.arange(round(0.2 * period_s), round(fmax * period_s) + 1)
-    phases = np.random.default_rng(5).uniform(0, 2 * np.pi, len(bins))
-    t = np.arange(round(periods * period_s / dt) + 1) * dt
-    w = amplitude * np.sin(2 * np.pi * np.outer(t, bins / period_s) + phases).sum(axis=1) / \
-        math.sqrt(len(bins))
-    signals = [{"kind": "table", "times_s": t.tolist(), "values": w.tolist()}]
-    signals += [{"kind": "constant", "value": 0.0}] * (model.n_inputs - 1)
-    scenario["disturbance"] = {"signals": signals}
-    scenario["duration_s"] = periods * period_s
-    result = flexarm.simulate(scenario)
-    assert not result.diverged
-    data = flexarm.identify(result, 0, "tip_y", source="signal", start_s=period_s,
-                            nperseg=round(period_s / dt), noverlap=0, window="boxcar")
-    tones = np.isin(np.round(data.frequency_hz * period_s).astype(int), bins)
-    f, h = data.frequency_hz[tones], data.response[tones]
-    assert np.min(data.coherence[tones]) > 0.999
-    mag, phase = model.frequency_response(f, 0, "tip_y")
-    fine = np.logspace(math.log10(0.2), math.log10(fmax), 20001)
-    fine_mag, _ = model.frequency_response(fine, 0, "tip_y")
-    anti = fine[_peaks(fine_mag, minima=True)]
-    away = (f <= 20.0) & np.all(np.abs(f[:, None] / anti[None, :] - 1) > 0.1, axis=1)
-    assert np.count_nonzero(away) > 0.7 * np.count_nonzero(f <= 20.0)
-    assert np.max(np.abs(20 * np.log10(np.abs(h[away])) - mag[away])) < 1.0
-    # The signal is a function of time, the model's input is held over each period: half a
-    # period of delay between them, 3.6° at 20 Hz.
-    dphase = (np.degrees(np.angle(h[away])) - phase[away] + 180) % 360 - 180
-    assert np.max(np.abs(dphase)) < 5.0
-    # The first two resonances, the identified one by a parabola through its three tones (dB).
-    model_peaks = fine[_peaks(fine_mag)][:2]
-    assert len(model_peaks) == 2, model_peaks
-    db = 20 * np.log10(np.abs(h))
-    step = f[1] - f[0]
-    for peak in model_peaks:
-        j = int(np.argmin(np.abs(f - peak)))
-        j += int(np.argmax(db[j - 1:j + 2])) - 1
-        y0, y1, y2 = db[j - 1:j + 2]
-        found = f[j] + 0.5 * (y0 - y2) / (y0 - 2 * y1 + y2) * step
-        assert abs(found / peak - 1) < 0.01, (peak, found)
+# The identified-vs-model frequency response (issue 12) is python/tests/
+# test_identification_vs_model.py: a multisine held over each control period, so the model's
+# zero-order hold is matched exactly.
 
 
 def test_closed_loop_models_state_names_reach_python_control() -> None:
