@@ -14,6 +14,7 @@
 pub mod closed_loop;
 pub mod law;
 pub mod laws;
+pub mod observer;
 pub mod shaping;
 pub mod signal;
 pub mod trajectory;
