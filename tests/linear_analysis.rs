@@ -312,22 +312,29 @@ fn closed_loop_poles_predict_which_shipped_experiments_converge() {
         let mut s = scenario(name);
         // A loop tracking a sinusoid has no equilibrium (the analysis says so, below); its
         // feedback is judged holding the sinusoid's offset instead.
-        if let Some(ReferenceSpec::Sinusoid(r)) = &s.reference {
+        // Likewise the exponential references still moving at the end (seed 004's eq. 88 at
+        // 10 s: e^{−10/1.2} of 9.4 rad), held at their final value.
+        let held = match &s.reference {
+            Some(ReferenceSpec::Sinusoid(r)) => Some(
+                r.offset
+                    .clone()
+                    .unwrap_or_else(|| vec![0.0; r.amplitude.len()]),
+            ),
+            Some(ReferenceSpec::Exponential(r)) => Some(r.final_value.clone()),
+            _ => None,
+        };
+        if let Some(position) = held {
             let moving = linear::linearize(&s, &At::Final, Some(&[]), true).unwrap_err();
             assert!(
                 moving.message.contains("no closed-loop equilibrium"),
                 "{name}: {moving}"
             );
-            let position = r
-                .offset
-                .clone()
-                .unwrap_or_else(|| vec![0.0; r.amplitude.len()]);
             s.reference = Some(ReferenceSpec::SetPoint(SetPointSpec { position }));
         }
         // The inversion law and the rigid laws diverge in simulation; the nested loops hunt
         // about their set point (feliu_nested_loops_hunts_as_its_linearization_predicts).
         let unstable =
-            name.contains("inversion") || name.contains("_rigid_") || name == "feliu_nested_loops";
+            name.contains("inversion") || name.contains("_rigid") || name == "feliu_nested_loops";
         match linear::linearize(&s, &At::Final, Some(&[]), true) {
             Ok(m) => {
                 let radius = m.spectral_abscissa();
