@@ -214,6 +214,135 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize> Contro
     }
 }
 
+/// The PD+ of eq. 8 / eq. 30 with a moving set point: `θ_des(t)`, `θ̇_des(t)` from a reference
+/// trajectory `R` (a rest-to-rest move, shaped or not), so that the arm is commanded through a
+/// move instead of stepped to its goal.
+///
+/// ```text
+/// u = K_P (θ_d(t) − θ) + K_D (θ̇_d(t) − θ̇) + g_θ(θ_d(t), δ_d(θ_d(t))),  δ_d(θ) = −K⁻¹ g_δ(θ)
+/// ```
+///
+/// ([`GravityCompensation::Constant`]; [`GravityCompensation::Configuration`] keeps eq. 30's
+/// `g_θ(θ, δ)` at the measured configuration). Derivation: eq. 8 holds the arm at rest at
+/// `q_d = (θ_d, δ_d)`, where `K δ_d + g_δ(θ_d) = 0` (eq. 9) and `g_θ(q_d)` is the joint torque
+/// that balances gravity there. Along a path the same feedforward evaluated at the current
+/// reference is the quasi-static torque: the torque that would hold the arm, statically
+/// deflected, at each reference pose; the inertial torque of the move is left to the PD (no
+/// `M(q) q̈_d` term: the deflections' reference accelerations would need the non-causal
+/// inverse of the flexible dynamics). The derivative acts on the velocity error
+/// `θ̇_d − θ̇` — with `−K_D θ̇`, the D term would brake the move and the joints would trail a
+/// constant-speed reference by `K_P⁻¹ K_D θ̇_d`. Once the reference is at rest, `θ_d` constant and
+/// `θ̇_d = 0`, the law *is* eq. 8 (or eq. 30) at that set point, and seed 001's regulation
+/// argument (its conditions (12)–(15) on `K_P` and `K`) applies from then on: a transient
+/// left by the move decays as it would from any initial state.
+///
+/// Work per update: one trajectory sample and, for the constant compensation, one
+/// `static_configuration` and one gravity evaluation of the model (fixed work; the model's
+/// gravity is evaluated once, at `δ = 0`, for `g_δ`, and once at `q_d`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeLucaSicilianoTracking<T, const L: usize, const M: usize, const N: usize, R>
+where
+    T: RealField + Copy,
+{
+    arm: FlexibleLinkArm<T, L, M, N>,
+    kp: SVector<T, L>,
+    kd: SVector<T, L>,
+    reference: R,
+    compensation: GravityCompensation,
+    limits: TorqueLimits<T, L>,
+}
+
+impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize, R>
+    DeLucaSicilianoTracking<T, L, M, N, R>
+{
+    /// Configures the law: diagonal gains `kp` (N m/rad) and `kd` (N m s/rad), both > 0, the
+    /// reference `reference` of the joint angles.
+    ///
+    /// # Errors
+    /// `kp` / `kd` (with the joint's index) not finite and > 0.
+    pub fn new(
+        arm: FlexibleLinkArm<T, L, M, N>,
+        kp: SVector<T, L>,
+        kd: SVector<T, L>,
+        reference: R,
+        compensation: GravityCompensation,
+        limits: TorqueLimits<T, L>,
+    ) -> Result<Self, ParamError> {
+        check_positive("kp", &kp)?;
+        check_positive("kd", &kd)?;
+        Ok(Self {
+            arm,
+            kp,
+            kd,
+            reference,
+            compensation,
+            limits,
+        })
+    }
+
+    /// The reference tracked.
+    pub fn reference(&self) -> &R {
+        &self.reference
+    }
+
+    /// The model copy the law uses.
+    pub fn arm(&self) -> &FlexibleLinkArm<T, L, M, N> {
+        &self.arm
+    }
+}
+
+/// g_θ at the measured configuration (eq. 30).
+fn measured_gravity<T: RealField + Copy, const L: usize, const M: usize, const N: usize>(
+    arm: &FlexibleLinkArm<T, L, M, N>,
+    s: &JointSensors<T, L, M>,
+) -> SVector<T, L> {
+    let mut q = embed::<T, L, N>(&s.theta_rad);
+    for i in 0..L {
+        for j in 0..M {
+            q[L + i * M + j] = s.deflection_m[(j, i)];
+        }
+    }
+    arm.gravity_forces(&q).fixed_rows::<L>(0).into_owned()
+}
+
+impl<T, const L: usize, const M: usize, const N: usize, R> ControlLaw<T, L>
+    for DeLucaSicilianoTracking<T, L, M, N, R>
+where
+    T: RealField + Copy,
+    R: crate::trajectory::Trajectory<T, L> + Clone,
+{
+    type Sensors = JointSensors<T, L, M>;
+    type State = ();
+    type Terms = DeLucaSicilianoTerms<T, L>;
+
+    fn initial_state(&self) {}
+
+    fn update(&self, _state: &mut (), t: T, s: &Self::Sensors) -> Output<T, L, Self::Terms> {
+        let r = self.reference.sample(t);
+        let theta_des = r.position();
+        let proportional = self.kp.component_mul(&(theta_des - s.theta_rad));
+        let derivative = self.kd.component_mul(&(r.velocity() - s.theta_rate_rad_s));
+        let gravity = match self.compensation {
+            GravityCompensation::Constant => {
+                let q_des = self.arm.static_configuration(&embed(&theta_des));
+                self.arm
+                    .gravity_forces(&q_des)
+                    .fixed_rows::<L>(0)
+                    .into_owned()
+            }
+            GravityCompensation::Configuration => measured_gravity(&self.arm, s),
+        };
+        self.limits.output(
+            proportional + derivative + gravity,
+            DeLucaSicilianoTerms {
+                proportional,
+                derivative,
+                gravity,
+            },
+        )
+    }
+}
+
 /// Newton iterations of [`tip_set_point`]: fixed, so configuration time is bounded too.
 /// Quadratic convergence makes 30 far more than the arm's workspace needs from any guess on
 /// the right elbow branch; the residual is checked at the end.
@@ -343,5 +472,137 @@ impl<T: RealField + Copy, const L: usize> crate::NamedTerms<T> for DeLucaSicilia
         f("proportional", self.proportional.as_slice());
         f("derivative", self.derivative.as_slice());
         f("gravity", self.gravity.as_slice());
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)] // in tests a failed unwrap is the failure report
+mod tests {
+    use super::*;
+    use crate::trajectory::{Polynomial, Sample, Trajectory};
+    use flex_dyn::models::flexible_link::{FlexibleArmParams, TwoLinkFlexibleArm};
+    use nalgebra::Vector6;
+
+    #[derive(Debug, Clone, Copy)]
+    struct Still(Vector2<f64>);
+    impl Trajectory<f64, 2> for Still {
+        fn sample(&self, _t: f64) -> Sample<f64, 2> {
+            Sample::at_rest(self.0)
+        }
+    }
+
+    fn arm() -> TwoLinkFlexibleArm<f64> {
+        TwoLinkFlexibleArm::<f64>::new(FlexibleArmParams::de_luca_siciliano()).unwrap()
+    }
+
+    fn reading(q: Vector6<f64>, qd: Vector6<f64>) -> JointSensors<f64, 2, 2> {
+        JointSensors::from_coordinates(&q, &qd)
+    }
+
+    #[test]
+    fn at_a_constant_reference_tracking_is_eq_8_and_eq_30_bit_for_bit() {
+        let (kp, kd) = (Vector2::new(18.0, 18.0), Vector2::new(10.0, 2.0));
+        let goal = Vector2::new(-core::f64::consts::FRAC_PI_4, 0.0);
+        for comp in [
+            GravityCompensation::Constant,
+            GravityCompensation::Configuration,
+        ] {
+            let eq8 =
+                DeLucaSiciliano::new(arm(), kp, kd, goal, comp, TorqueLimits::unlimited()).unwrap();
+            let tracking = DeLucaSicilianoTracking::new(
+                arm(),
+                kp,
+                kd,
+                Still(goal),
+                comp,
+                TorqueLimits::unlimited(),
+            )
+            .unwrap();
+            for (q, qd) in [
+                (
+                    Vector6::new(-1.57, 0.0, 0.0, 0.0, 0.0, 0.0),
+                    Vector6::zeros(),
+                ),
+                (
+                    Vector6::new(-0.9, 0.3, -0.1, 0.01, -0.02, 0.003),
+                    Vector6::new(0.4, -1.2, 0.3, 0.0, 0.1, -0.2),
+                ),
+            ] {
+                let s = reading(q, qd);
+                let a = eq8.update(&mut (), 0.7, &s);
+                let b = tracking.update(&mut (), 0.7, &s);
+                assert_eq!(a.torque, b.torque, "{comp:?}");
+                assert_eq!(a.terms, b.terms, "{comp:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn along_a_move_the_feedforward_is_the_static_torque_at_the_reference() {
+        let (kp, kd) = (Vector2::new(18.0, 18.0), Vector2::new(10.0, 2.0));
+        let move_ = Polynomial::<f64, 2>::quintic_rest_to_rest(
+            0.0,
+            2.0,
+            Vector2::new(-1.2, 0.0),
+            Vector2::new(-0.785, 0.3),
+        )
+        .unwrap();
+        let law = DeLucaSicilianoTracking::new(
+            arm(),
+            kp,
+            kd,
+            move_,
+            GravityCompensation::Constant,
+            TorqueLimits::unlimited(),
+        )
+        .unwrap();
+        let t = 0.8;
+        let r = move_.sample(t);
+        // On the reference, statically deflected: the whole command is the gravity term, and
+        // it is the one eq. 8 would hold at that pose.
+        let q_d = law.arm().static_configuration(&Vector6::new(
+            r.position()[0],
+            r.position()[1],
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ));
+        let mut qd = Vector6::zeros();
+        qd[0] = r.velocity()[0];
+        qd[1] = r.velocity()[1];
+        let out = law.update(&mut (), t, &reading(q_d, qd));
+        let there = DeLucaSiciliano::new(
+            arm(),
+            kp,
+            kd,
+            r.position(),
+            GravityCompensation::Constant,
+            TorqueLimits::unlimited(),
+        )
+        .unwrap();
+        assert_eq!(out.terms.proportional, Vector2::zeros());
+        assert_eq!(out.terms.derivative, Vector2::zeros());
+        assert_eq!(out.terms.gravity, *there.feedforward());
+        // Off the reference: the PD acts on both errors.
+        let q = q_d + Vector6::new(0.01, -0.02, 0.0, 0.0, 0.0, 0.0);
+        let out = law.update(&mut (), t, &reading(q, Vector6::zeros()));
+        let want_d = kd.component_mul(&r.velocity());
+        assert!((out.terms.derivative - want_d).norm() < 1e-15);
+        assert!((out.terms.proportional - Vector2::new(-0.18, 0.36)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn gains_must_be_positive() {
+        let e = DeLucaSicilianoTracking::new(
+            arm(),
+            Vector2::new(1.0, 1.0),
+            Vector2::new(1.0, 0.0),
+            Still(Vector2::zeros()),
+            GravityCompensation::Constant,
+            TorqueLimits::unlimited(),
+        )
+        .unwrap_err();
+        assert_eq!((e.field, e.index), ("kd", Some(1)));
     }
 }

@@ -14,6 +14,8 @@
 //! - [`elastic_joint_composite`]: rigid-model law, Spong's composite law and the robust
 //!   composite law (PID + manifold corrective + fast PD) for elastic-joint robots
 //!   (Taghirad–Khosravi with Spong, seed 004);
+//! - [`joint_pd`]: a joint PD that tracks a trajectory, `K_p (θ_d − θ) + K_d (θ̇_d − θ̇)`, the
+//!   collocated law a (shaped) rest-to-rest move is commanded through on the one-link arms;
 //! - [`state_feedback`]: `u = u* + K (x* − x)` with optional integral action, the law an LQR
 //!   or a pole placement on the linearized arm produces.
 
@@ -21,6 +23,7 @@ pub mod cheong_chung_youm;
 pub mod deluca_siciliano;
 pub mod elastic_joint_composite;
 pub mod feliu_nested_loops;
+pub mod joint_pd;
 pub mod open_loop;
 pub mod output_regulation;
 pub mod state_feedback;
