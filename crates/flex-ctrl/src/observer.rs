@@ -64,6 +64,25 @@ pub trait Observer<T: RealField + Copy, const X: usize, const U: usize, const Y:
     ) -> SVector<T, Y>;
 }
 
+/// A reference to an observer is one (a law can borrow an observer it does not own, or
+/// choose one at run time through `&dyn Observer`).
+impl<T, O, const X: usize, const U: usize, const Y: usize> Observer<T, X, U, Y> for &O
+where
+    T: RealField + Copy,
+    O: Observer<T, X, U, Y> + ?Sized,
+{
+    type State = O::State;
+    fn initial_state(&self) -> O::State {
+        (**self).initial_state()
+    }
+    fn estimate(&self, state: &O::State) -> SVector<T, X> {
+        (**self).estimate(state)
+    }
+    fn update(&self, state: &mut O::State, u: &SVector<T, U>, y: &SVector<T, Y>) -> SVector<T, Y> {
+        (**self).update(state, u, y)
+    }
+}
+
 /// The numbers a [`LinearObserver`] runs on: the discrete model (A, B, C, D) at the control
 /// period, its gain L and the operating point it was linearized at. Designed on the host.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -201,6 +220,140 @@ impl<T: RealField + Copy, const X: usize, const U: usize, const Y: usize> Observ
         let du = u - g.u_op;
         let innovation = (y - g.y_op) - g.c * state.deviation - g.d * du;
         state.deviation = g.a * state.deviation + g.b * du + g.l * innovation;
+        innovation
+    }
+}
+
+/// The model-based predictor (issue 14 item 2's variant): the prediction is the nonlinear
+/// model's own step, the correction the linear design's fixed gain,
+///
+/// ```text
+/// x̂_{k+1} = F(x̂_k, u_k) + L (δy_k − C (x̂_k − x*) − D δu_k)
+/// ```
+///
+/// with `F` one control period of `plant` (the same integrator and sub-steps as the simulated
+/// or real loop's model) with `u_k` held. Far from the operating point the linear prediction
+/// `x* + A δx̂ + B δu` is wrong by the model's nonlinearity (gravity at another pose, the
+/// velocity forces of a fast move) and the gain must correct that error every sample; the
+/// nonlinear prediction leaves the gain only the noise and the model's own error. The output
+/// map stays the linear `y* + C δx + D δu`, exact for outputs linear in the state (encoders,
+/// tachometers, strain gauges). `A` and `B` of the gains are the fallback: a prediction that
+/// fails (a non-finite estimate, a mass matrix that is not positive definite) is replaced by
+/// the linear one, so an update never fails. Work: one integration of the model per sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelPredictor<
+    P,
+    T: RealField + Copy,
+    const N: usize,
+    const X: usize,
+    const U: usize,
+    const Y: usize,
+> {
+    plant: P,
+    linear: LinearObserver<T, X, U, Y>,
+    period_s: T,
+    substeps: usize,
+    method: flex_dyn::Method,
+}
+
+impl<P, T, const N: usize, const X: usize, const U: usize, const Y: usize>
+    ModelPredictor<P, T, N, X, U, Y>
+where
+    T: RealField + Copy,
+    P: flex_dyn::Plant<T, N, U>,
+{
+    const LAYOUT: () = assert!(X == 2 * N, "X must equal 2 N: the state is (q, q̇)");
+
+    /// The predictor of `plant` stepped over `period_s` by `substeps` sub-steps of `method`,
+    /// corrected with `linear`'s gain and output map (and its initial estimate).
+    ///
+    /// # Errors
+    /// `observer.period_s` not finite and > 0.
+    pub fn new(
+        plant: P,
+        linear: LinearObserver<T, X, U, Y>,
+        period_s: T,
+        substeps: usize,
+        method: flex_dyn::Method,
+    ) -> Result<Self, ParamError> {
+        #[allow(clippy::let_unit_value)] // evaluating the constant is the compile-time size check
+        let () = Self::LAYOUT;
+        if !(period_s.is_finite() && period_s > T::zero()) {
+            return Err(ParamError {
+                field: "period_s",
+                index: None,
+                group: "observer",
+                requirement: "must be finite and > 0",
+                value: period_s.to_subset().unwrap_or(f64::NAN),
+            });
+        }
+        Ok(Self {
+            plant,
+            linear,
+            period_s,
+            substeps,
+            method,
+        })
+    }
+
+    /// The linear observer whose gain, output map and fallback it uses.
+    pub fn linear(&self) -> &LinearObserver<T, X, U, Y> {
+        &self.linear
+    }
+}
+
+impl<P, T, const N: usize, const X: usize, const U: usize, const Y: usize> Observer<T, X, U, Y>
+    for ModelPredictor<P, T, N, X, U, Y>
+where
+    T: RealField + Copy,
+    P: flex_dyn::Plant<T, N, U>,
+{
+    /// The deviation from x*, as the linear observer's (so the two are interchangeable).
+    type State = ObserverState<T, X>;
+
+    fn initial_state(&self) -> ObserverState<T, X> {
+        self.linear.initial_state()
+    }
+
+    fn estimate(&self, state: &ObserverState<T, X>) -> SVector<T, X> {
+        self.linear.estimate(state)
+    }
+
+    fn update(
+        &self,
+        state: &mut ObserverState<T, X>,
+        u: &SVector<T, U>,
+        y: &SVector<T, Y>,
+    ) -> SVector<T, Y> {
+        let g = self.linear.gains();
+        let innovation = self.linear.innovation(state, u, y);
+        let x = g.x_op + state.deviation;
+        let at = |k: usize| x.get(k).copied().unwrap_or_else(T::zero);
+        let now = flex_dyn::State::new(
+            SVector::from_fn(|i, _| at(i)),
+            SVector::from_fn(|i, _| at(N + i)),
+        );
+        let predicted = match flex_dyn::integrate(
+            &self.plant,
+            self.method,
+            &now,
+            u,
+            self.period_s,
+            self.substeps,
+        ) {
+            Ok(next) if next.is_finite() => {
+                let pick = |k: usize| {
+                    if k < N {
+                        next.q.get(k).copied().unwrap_or_else(T::zero)
+                    } else {
+                        next.qd.get(k - N).copied().unwrap_or_else(T::zero)
+                    }
+                };
+                SVector::<T, X>::from_fn(|k, _| pick(k)) - g.x_op
+            }
+            _ => g.a * state.deviation + g.b * (u - g.u_op),
+        };
+        state.deviation = predicted + g.l * innovation;
         innovation
     }
 }
