@@ -23,6 +23,7 @@ mod analysis;
 pub mod design;
 pub mod dual;
 pub mod model;
+pub mod observer;
 pub mod outputs;
 
 pub use model::{zoh, LinearModel, ModelKind, OperatingPoint, Pole};
