@@ -589,6 +589,90 @@ mod tests {
         }
     }
 
+    /// A unit mass on a spring of stiffness `k` (mass `m`: a non-positive one fails the solve).
+    struct Spring {
+        m: f64,
+        k: f64,
+    }
+
+    impl flex_dyn::Plant<f64, 1, 1> for Spring {
+        fn mass_matrix(&self, _: &Vector1<f64>) -> Matrix1<f64> {
+            Matrix1::new(self.m)
+        }
+        fn velocity_forces(&self, _: &Vector1<f64>, _: &Vector1<f64>) -> Vector1<f64> {
+            Vector1::zeros()
+        }
+        fn gravity_forces(&self, _: &Vector1<f64>) -> Vector1<f64> {
+            Vector1::zeros()
+        }
+        fn elastic_forces(&self, q: &Vector1<f64>) -> Vector1<f64> {
+            q * self.k
+        }
+        fn dissipative_forces(&self, _: &Vector1<f64>, _: &Vector1<f64>) -> Vector1<f64> {
+            Vector1::zeros()
+        }
+        fn input_map(&self, _: &Vector1<f64>) -> Matrix1<f64> {
+            Matrix1::identity()
+        }
+        fn gravity_energy(&self, _: &Vector1<f64>) -> f64 {
+            0.0
+        }
+        fn elastic_energy(&self, q: &Vector1<f64>) -> f64 {
+            0.5 * self.k * q[0] * q[0]
+        }
+    }
+
+    #[test]
+    fn model_predictor_steps_the_model_and_falls_back_to_the_linear_prediction() {
+        // Gains with A = I, B = 0, L = 0: the linear prediction holds the estimate still, so
+        // any motion of the estimate is the model's.
+        let gains = ObserverGains::<f64, 2, 1, 1> {
+            a: SMatrix::identity(),
+            b: SMatrix::zeros(),
+            c: SMatrix::<f64, 1, 2>::new(1.0, 0.0),
+            d: SMatrix::zeros(),
+            l: SMatrix::zeros(),
+            x_op: Vector2::new(0.0, 0.0),
+            u_op: Vector1::zeros(),
+            y_op: Vector1::zeros(),
+        };
+        let linear = LinearObserver::new(gains)
+            .unwrap()
+            .with_initial_estimate(Vector2::new(1.0, 0.0))
+            .unwrap();
+        let (h, k) = (1e-3, 4.0);
+        let good = ModelPredictor::new(
+            Spring { m: 1.0, k },
+            linear.clone(),
+            h,
+            1,
+            flex_dyn::Method::Rk4,
+        )
+        .unwrap();
+        let mut s = good.initial_state();
+        for _ in 0..1000 {
+            good.update(&mut s, &Vector1::zeros(), &Vector1::zeros());
+        }
+        // x(t) = cos(2 t) from rest at 1: one RK4 step per ms is exact to ~1e-12 over 1 s.
+        let x = good.estimate(&s);
+        assert!((x[0] - (2.0f64).cos()).abs() < 1e-10, "{x}");
+        assert!((x[1] + 2.0 * (2.0f64).sin()).abs() < 1e-10, "{x}");
+        // A model whose solve fails: the linear prediction (here: hold) instead, no failure.
+        let bad = ModelPredictor::new(Spring { m: -1.0, k }, linear, h, 1, flex_dyn::Method::Rk4)
+            .unwrap();
+        let mut s = bad.initial_state();
+        bad.update(&mut s, &Vector1::zeros(), &Vector1::zeros());
+        assert_eq!(bad.estimate(&s), Vector2::new(1.0, 0.0));
+        assert!(ModelPredictor::new(
+            Spring { m: 1.0, k },
+            bad.linear().clone(),
+            0.0,
+            1,
+            flex_dyn::Method::Rk4
+        )
+        .is_err());
+    }
+
     #[test]
     fn estimated_law_reads_the_estimate_through_its_sensor_struct() {
         // A law that returns −θ₁ − θ̇₁ − δ₁₁ as its torque, on a 1-link, 1-mode arm layout
