@@ -61,7 +61,8 @@ pub fn simulate_value(value: serde_json::Value) -> Result<SimResult, FlexarmErro
 /// for the checks that need the first sample (the sensor channels).
 pub fn validate(scenario: &Scenario) -> Result<(), ScenarioError> {
     let setup = Setup::new(scenario)?;
-    let mut dry = scenario.clone();
+    // Modes from the model come from the whole run (its final state), not the dry one.
+    let mut dry = crate::shaper::resolve_model_modes(scenario)?.unwrap_or_else(|| scenario.clone());
     dry.duration_s = setup.period_s;
     match simulate(&dry) {
         Ok(_) => Ok(()),

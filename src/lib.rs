@@ -9,7 +9,8 @@
 //!   joints) turning a scenario into a typed closed loop, handed to a [`families::Visit`];
 //! - [`setup`]: timing, start state and limits every family shares;
 //! - [`sensors`]: the laws' sensor channels and the seeded measurement noise;
-//! - [`reference`]: the scenario's reference as a trajectory;
+//! - [`reference`]: the scenario's reference as a trajectory; [`shaper`]: its input shaper
+//!   (`reference.shaper`);
 //! - `record`: the recorder behind [`simulate`] ([`SimResult`], [`metrics`]);
 //! - [`shipped`]: the shipped scenarios, embedded, by name; [`experiment`]: their closed loops
 //!   by name for tools;
@@ -35,6 +36,7 @@ mod run;
 pub mod scenario;
 pub mod sensors;
 pub mod setup;
+pub mod shaper;
 pub mod shapes;
 pub mod shipped;
 pub mod simulator;

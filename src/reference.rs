@@ -3,8 +3,10 @@
 
 use crate::scenario::*;
 use crate::setup::{err, param, vector};
+use crate::shaper::SHAPER_IMPULSES;
 use crate::ScenarioError;
 use flex_ctrl::laws::cheong_chung_youm::{CartesianPath, CartesianReference};
+use flex_ctrl::shaping::ShapedTrajectory;
 use flex_ctrl::trajectory::{
     ExponentialReference, Polynomial, Sample, Sinusoid, StraightLine, Trajectory,
 };
@@ -23,6 +25,40 @@ pub enum Reference<T: RealField + Copy, const D: usize> {
     Line(StraightLine<T, D>),
     /// The two-exponential reference (seed 004).
     Exponential(ExponentialReference<T, D>),
+    /// One of the trajectories above through an input shaper (`reference.shaper`).
+    Shaped(ShapedTrajectory<Unshaped<T, D>, T, SHAPER_IMPULSES>),
+}
+
+/// The trajectory inside a [`Reference::Shaped`].
+#[derive(Debug, Clone, Copy)]
+pub enum Unshaped<T: RealField + Copy, const D: usize> {
+    /// A rest-to-rest polynomial.
+    Polynomial(Polynomial<T, D>),
+    /// A sinusoid per axis.
+    Sinusoid(Sinusoid<T, D>),
+    /// A straight line.
+    Line(StraightLine<T, D>),
+    /// The two-exponential reference.
+    Exponential(ExponentialReference<T, D>),
+}
+
+impl<T: RealField + Copy, const D: usize> Trajectory<T, D> for Unshaped<T, D> {
+    fn sample(&self, t: T) -> Sample<T, D> {
+        match self {
+            Self::Polynomial(p) => p.sample(t),
+            Self::Sinusoid(s) => s.sample(t),
+            Self::Line(l) => l.sample(t),
+            Self::Exponential(x) => x.sample(t),
+        }
+    }
+    fn sample_stencil(&self, t: T, h: T) -> [Sample<T, D>; 3] {
+        match self {
+            Self::Polynomial(p) => p.sample_stencil(t, h),
+            Self::Sinusoid(s) => s.sample_stencil(t, h),
+            Self::Line(l) => l.sample_stencil(t, h),
+            Self::Exponential(x) => x.sample_stencil(t, h),
+        }
+    }
 }
 
 impl<T: RealField + Copy, const D: usize> Trajectory<T, D> for Reference<T, D> {
@@ -33,6 +69,7 @@ impl<T: RealField + Copy, const D: usize> Trajectory<T, D> for Reference<T, D> {
             Self::Sinusoid(s) => s.sample(t),
             Self::Line(l) => l.sample(t),
             Self::Exponential(x) => x.sample(t),
+            Self::Shaped(x) => x.sample(t),
         }
     }
     fn sample_stencil(&self, t: T, h: T) -> [Sample<T, D>; 3] {
@@ -42,6 +79,7 @@ impl<T: RealField + Copy, const D: usize> Trajectory<T, D> for Reference<T, D> {
             Self::Sinusoid(s) => s.sample_stencil(t, h),
             Self::Line(l) => l.sample_stencil(t, h),
             Self::Exponential(x) => x.sample_stencil(t, h),
+            Self::Shaped(x) => x.sample_stencil(t, h),
         }
     }
 }
@@ -69,9 +107,41 @@ pub(crate) fn required(s: &Scenario) -> Result<&ReferenceSpec, ScenarioError> {
     })
 }
 
-/// The reference of `spec`; a line without a start point starts at `line_start` (the output
-/// at the initial state).
+/// The reference of `spec`, through its shaper when it has one; a line without a start point
+/// starts at `line_start` (the output at the initial state).
 pub(crate) fn build<T: RealField + Copy, const D: usize>(
+    spec: &ReferenceSpec,
+    line_start: SVector<T, D>,
+) -> Result<Reference<T, D>, ScenarioError> {
+    let unshaped = build_unshaped(spec, line_start)?;
+    let Some(shaper) = spec.shaper() else {
+        return Ok(unshaped);
+    };
+    let modes = match &shaper.modes {
+        crate::shaper::ShaperModes::Given(m) => m,
+        // `families::build` resolves "model" before anything is built.
+        crate::shaper::ShaperModes::Model => {
+            return Err(err(
+                "reference.shaper.modes",
+                "\"model\" must be resolved from the linear analysis first \
+                 (shaper::resolve_model_modes)",
+            ))
+        }
+    };
+    let inner = match unshaped {
+        Reference::Polynomial(p) => Unshaped::Polynomial(p),
+        Reference::Sinusoid(s) => Unshaped::Sinusoid(s),
+        Reference::Line(l) => Unshaped::Line(l),
+        Reference::Exponential(x) => Unshaped::Exponential(x),
+        Reference::SetPoint(_) | Reference::Shaped(_) => {
+            return Err(err("reference.shaper", "a set point has no move to shape"))
+        }
+    };
+    let shaper = crate::shaper::design::<T>(shaper, modes)?;
+    Ok(Reference::Shaped(shaper.shape(inner)))
+}
+
+fn build_unshaped<T: RealField + Copy, const D: usize>(
     spec: &ReferenceSpec,
     line_start: SVector<T, D>,
 ) -> Result<Reference<T, D>, ScenarioError> {

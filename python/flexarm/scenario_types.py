@@ -46,6 +46,7 @@ __all__ = [
     "FrictionDict",
     "InitialStateDict",
     "InversionController",
+    "JointPdController",
     "LineReference",
     "MetricsDict",
     "ChirpSignal",
@@ -63,6 +64,7 @@ __all__ = [
     "ScenarioDict",
     "SensorsDict",
     "SetPointReference",
+    "ShaperDict",
     "SignalDict",
     "SingleLinkElasticJointFields",
     "SingleLinkElasticJointPlant",
@@ -439,14 +441,37 @@ class StateFeedbackController(_StateFeedbackRequired, total=False):
     integral: StateFeedbackIntegral
 
 
+class JointPdController(TypedDict):
+    """``controller.kind = "joint_pd"``: u = K_p (θ_d − θ) + K_d (θ̇_d − θ̇) (two-segment and
+    flexible arms)."""
+
+    kind: Literal["joint_pd"]
+    kp: Vector
+    kd: Vector
+
+
 #: ``controller``: one TypedDict per law.
 ControllerDict = Union[DelucaSicilianoController, CheongChungYoumController,
                        RegulatorController, InversionController, FeliuController,
                        ElasticJointRigidController, SpongCompositeController,
                        RobustCompositeController, OpenLoopController,
-                       StateFeedbackController]
+                       StateFeedbackController, JointPdController]
 
 # ----------------------------------------------------------------------------- reference
+
+
+class _ShaperRequired(TypedDict):
+    kind: Literal["zv", "zvd", "zvdd", "ei", "two_hump_ei"]
+    #: ``[[frequency_hz, damping_ratio], ...]`` or ``"model"`` (the closed loop's dominant modes).
+    modes: Union[List[Vector], Literal["model"]]
+
+
+class ShaperDict(_ShaperRequired, total=False):
+    """``reference.shaper``: an input shaper on a trajectory reference (docs/scenarios.md)."""
+
+    v_tol: float
+    model_modes: int
+    frequency_scale: float
 
 
 class SetPointReference(TypedDict):
@@ -456,9 +481,7 @@ class SetPointReference(TypedDict):
     position: Vector
 
 
-class QuinticReference(TypedDict):
-    """``reference.kind = "quintic"`` (rest to rest)."""
-
+class _QuinticReferenceRequired(TypedDict):
     kind: Literal["quintic"]
     start_time_s: float
     end_time_s: float
@@ -466,14 +489,24 @@ class QuinticReference(TypedDict):
     end_position: Vector
 
 
-class CubicReference(TypedDict):
-    """``reference.kind = "cubic"`` (rest to rest)."""
+class QuinticReference(_QuinticReferenceRequired, total=False):
+    """``reference.kind = "quintic"`` (rest to rest)."""
 
+    shaper: ShaperDict
+
+
+class _CubicReferenceRequired(TypedDict):
     kind: Literal["cubic"]
     start_time_s: float
     end_time_s: float
     start_position: Vector
     end_position: Vector
+
+
+class CubicReference(_CubicReferenceRequired, total=False):
+    """``reference.kind = "cubic"`` (rest to rest)."""
+
+    shaper: ShaperDict
 
 
 class _SinusoidReferenceRequired(TypedDict):
@@ -487,6 +520,7 @@ class SinusoidReference(_SinusoidReferenceRequired, total=False):
 
     offset: Vector
     phase_rad: Vector
+    shaper: ShaperDict
 
 
 class _LineRequired(TypedDict):
@@ -500,6 +534,7 @@ class LineReference(_LineRequired, total=False):
     """``reference.kind = "line"`` (Cartesian)."""
 
     start_point_m: Vector
+    shaper: ShaperDict
 
 
 class _ExponentialRequired(TypedDict):
@@ -515,6 +550,7 @@ class ExponentialReference(_ExponentialRequired, total=False):
     """``reference.kind = "exponential"``."""
 
     start_time_s: float
+    shaper: ShaperDict
 
 
 class _ExponentialRestToRestRequired(TypedDict):
@@ -529,6 +565,7 @@ class ExponentialRestToRestReference(_ExponentialRestToRestRequired, total=False
     """``reference.kind = "exponential_rest_to_rest"``."""
 
     start_time_s: float
+    shaper: ShaperDict
 
 
 #: ``reference``: one TypedDict per kind.

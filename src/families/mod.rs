@@ -74,6 +74,9 @@ pub fn build<T: RealField + Copy, V: Visit<T>>(
     setup: &Setup,
     visitor: V,
 ) -> Result<V::Output, ScenarioError> {
+    // `reference.shaper.modes = "model"`: the modes of the closed loop without the shaper.
+    let resolved = crate::shaper::resolve_model_modes(s)?;
+    let s = resolved.as_ref().unwrap_or(s);
     match &s.plant {
         PlantSpec::FlexibleArm(p) => flexible_arm::build(s, setup, p, visitor),
         PlantSpec::TwoSegment(p) => two_segment::build(s, setup, p, visitor),

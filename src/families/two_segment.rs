@@ -1,13 +1,17 @@
 //! `two_segment`: the one-link arm of two rigid segments and a torsional spring (seed 002
 //! §3.1), under the output-regulation laws of De Luca–Lanari–Ulivi (linear, direct, indirect,
-//! mixed regulators and the inversion law). Output y = θ + δ/2 (rad).
+//! mixed regulators and the inversion law) and a joint PD tracking the reference (`joint_pd`).
+//! Output y = θ + δ/2 (rad).
 
 use super::{Experiment, Visit};
 use crate::reference;
 use crate::scenario::merge::Merge;
 use crate::scenario::*;
-use crate::setup::{at, c, err, limits, model_of_another_kind, param, start, wrong_plant, Setup};
+use crate::setup::{
+    at, c, err, limits, model_of_another_kind, param, start, vector, wrong_plant, Setup,
+};
 use crate::ScenarioError;
+use flex_ctrl::laws::joint_pd::TrackingJointPd;
 use flex_ctrl::laws::output_regulation::{
     ArmSensors, DirectRegulator, IndirectRegulator, InversionLaw, LinearRegulator, MixedRegulator,
     Poles, ReferenceDeformation, RegulatorModel, GRAVITY_FIELD,
@@ -242,6 +246,16 @@ pub(super) fn build<T: RealField + Copy, V: Visit<T>>(
         ControllerSpec::DirectRegulator(r) => regulator!(DirectRegulator::new, r),
         ControllerSpec::IndirectRegulator(r) => regulator!(IndirectRegulator::new, r),
         ControllerSpec::MixedRegulator(r) => regulator!(MixedRegulator::new, r),
+        ControllerSpec::JointPd(pd) => {
+            let law = TrackingJointPd::<T, 1, Ref<T>, ArmSensors<T>>::new(
+                vector::<T, 1>("controller.kp", &pd.kp)?,
+                vector::<T, 1>("controller.kd", &pd.kd)?,
+                reference,
+                lim,
+            )
+            .map_err(|e| param("controller", e))?;
+            run!(law)
+        }
         ControllerSpec::Inversion(r) => {
             let law = InversionLaw::new(&model, reference, c(r.position_gain), c(r.rate_gain), lim)
                 .map_err(&ctrl)?;

@@ -267,6 +267,7 @@ pub const CONTROLLER_KINDS: &[&str] = &[
     "robust_composite",
     "open_loop",
     "state_feedback",
+    "joint_pd",
 ];
 /// Reference kinds.
 pub const REFERENCE_KINDS: &[&str] = &[
@@ -329,15 +330,25 @@ fn parse_controller(value: Value, plant_kind: &str) -> Result<ControllerSection,
         "robust_composite" => ControllerSpec::RobustComposite(typed(v, path)?),
         "open_loop" => ControllerSpec::OpenLoop(typed(v, path)?),
         "state_feedback" => ControllerSpec::StateFeedback(typed(v, path)?),
+        "joint_pd" => ControllerSpec::JointPd(typed(v, path)?),
         other => return Err(unknown_kind(path, other, CONTROLLER_KINDS)),
     };
     Ok(ControllerSection { law, model })
 }
 
 fn parse_reference(value: Value, path: &str) -> Result<ReferenceSpec, ScenarioError> {
-    let (kind, map) = split_kind(value, path, None)?;
+    let (kind, mut map) = split_kind(value, path, None)?;
+    let shaper = map.remove("shaper");
+    if shaper.is_some() && kind == "set_point" {
+        return Err(err(
+            join(path, "shaper"),
+            "a set point has no move to shape: give the move as a trajectory (`quintic`, \
+             `cubic`, …) and shape that",
+        ));
+    }
+    let shaper = shaper.map(crate::shaper::parse).transpose()?;
     let v = Value::Object(map);
-    Ok(match kind.as_str() {
+    let mut spec = match kind.as_str() {
         "set_point" => ReferenceSpec::SetPoint(typed(v, path)?),
         "quintic" => ReferenceSpec::Quintic(typed(v, path)?),
         "cubic" => ReferenceSpec::Cubic(typed(v, path)?),
@@ -346,5 +357,7 @@ fn parse_reference(value: Value, path: &str) -> Result<ReferenceSpec, ScenarioEr
         "exponential" => ReferenceSpec::Exponential(typed(v, path)?),
         "exponential_rest_to_rest" => ReferenceSpec::ExponentialRestToRest(typed(v, path)?),
         other => return Err(unknown_kind(path, other, REFERENCE_KINDS)),
-    })
+    };
+    spec.set_shaper(shaper);
+    Ok(spec)
 }

@@ -245,6 +245,20 @@ pub enum ControllerSpec {
     OpenLoop(OpenLoopSpec),
     /// `u = u* + K (x* − x)` (+ integral action): an LQR or a pole placement's gain.
     StateFeedback(StateFeedbackSpec),
+    /// `u = K_p (θ_d − θ) + K_d (θ̇_d − θ̇)`: a joint PD tracking the reference (two-segment
+    /// and flexible arms, no gravity term).
+    JointPd(JointPdSpec),
+}
+
+/// `joint_pd`: diagonal gains; θ_d(t) and θ̇_d(t) are the reference's (a set point or a
+/// trajectory of the joint angles).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointPdSpec {
+    /// K_p diagonal (N m/rad), one per joint, > 0.
+    pub kp: Vec<f64>,
+    /// K_d diagonal (N m s/rad), one per joint, ≥ 0.
+    pub kd: Vec<f64>,
 }
 
 impl ControllerSpec {
@@ -265,6 +279,7 @@ impl ControllerSpec {
             Self::RobustComposite(_) => "robust_composite",
             Self::OpenLoop(_) => "open_loop",
             Self::StateFeedback(_) => "state_feedback",
+            Self::JointPd(_) => "joint_pd",
         }
     }
 }
@@ -291,6 +306,35 @@ pub enum ReferenceSpec {
     ExponentialRestToRest(ExponentialRestToRestSpec),
 }
 
+impl ReferenceSpec {
+    /// The shaper on this reference (never on a set point).
+    pub fn shaper(&self) -> Option<&crate::shaper::ShaperSpec> {
+        match self {
+            Self::SetPoint(_) => None,
+            Self::Quintic(s) | Self::Cubic(s) => s.shaper.as_ref(),
+            Self::Sinusoid(s) => s.shaper.as_ref(),
+            Self::Line(s) => s.shaper.as_ref(),
+            Self::Exponential(s) => s.shaper.as_ref(),
+            Self::ExponentialRestToRest(s) => s.shaper.as_ref(),
+        }
+    }
+
+    /// Sets (or, `None`, removes) the shaper; on a set point only `None` is a no-op, a shaper
+    /// is refused (`false`).
+    pub fn set_shaper(&mut self, shaper: Option<crate::shaper::ShaperSpec>) -> bool {
+        let slot = match self {
+            Self::SetPoint(_) => return shaper.is_none(),
+            Self::Quintic(s) | Self::Cubic(s) => &mut s.shaper,
+            Self::Sinusoid(s) => &mut s.shaper,
+            Self::Line(s) => &mut s.shaper,
+            Self::Exponential(s) => &mut s.shaper,
+            Self::ExponentialRestToRest(s) => &mut s.shaper,
+        };
+        *slot = shaper;
+        true
+    }
+}
+
 /// `set_point`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -311,6 +355,10 @@ pub struct PolynomialSpec {
     pub start_position: Vec<f64>,
     /// End value.
     pub end_position: Vec<f64>,
+    /// An input shaper on this trajectory (`reference.shaper`, `crate::shaper`); parsed by
+    /// [`super::parse`], which takes it out of the table first.
+    #[serde(default, skip_deserializing, skip_serializing_if = "Option::is_none")]
+    pub shaper: Option<crate::shaper::ShaperSpec>,
 }
 
 /// `sinusoid`.
@@ -327,6 +375,10 @@ pub struct SinusoidSpec {
     /// Phase φ (rad, default 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub phase_rad: Option<Vec<f64>>,
+    /// An input shaper on this trajectory (`reference.shaper`, `crate::shaper`); parsed by
+    /// [`super::parse`], which takes it out of the table first.
+    #[serde(default, skip_deserializing, skip_serializing_if = "Option::is_none")]
+    pub shaper: Option<crate::shaper::ShaperSpec>,
 }
 
 /// `line`: from `start_point_m` (default: the output at the initial state) to `end_point_m`.
@@ -342,6 +394,10 @@ pub struct LineSpec {
     pub start_point_m: Option<Vec<f64>>,
     /// End point (m).
     pub end_point_m: Vec<f64>,
+    /// An input shaper on this trajectory (`reference.shaper`, `crate::shaper`); parsed by
+    /// [`super::parse`], which takes it out of the table first.
+    #[serde(default, skip_deserializing, skip_serializing_if = "Option::is_none")]
+    pub shaper: Option<crate::shaper::ShaperSpec>,
 }
 
 /// `exponential`: `final_value + weight_1 e^{−(t−t₀)/τ₁} + weight_2 e^{−(t−t₀)/τ₂}` for t ≥ t₀,
@@ -362,6 +418,10 @@ pub struct ExponentialSpec {
     pub weight_2: Vec<f64>,
     /// τ₂ (s), > 0.
     pub time_constant_2_s: f64,
+    /// An input shaper on this trajectory (`reference.shaper`, `crate::shaper`); parsed by
+    /// [`super::parse`], which takes it out of the table first.
+    #[serde(default, skip_deserializing, skip_serializing_if = "Option::is_none")]
+    pub shaper: Option<crate::shaper::ShaperSpec>,
 }
 
 /// `exponential_rest_to_rest`: from rest at `start_position` at t₀ towards `end_position`.
@@ -379,4 +439,8 @@ pub struct ExponentialRestToRestSpec {
     pub time_constant_1_s: f64,
     /// τ₂ (s), > 0 and ≠ τ₁.
     pub time_constant_2_s: f64,
+    /// An input shaper on this trajectory (`reference.shaper`, `crate::shaper`); parsed by
+    /// [`super::parse`], which takes it out of the table first.
+    #[serde(default, skip_deserializing, skip_serializing_if = "Option::is_none")]
+    pub shaper: Option<crate::shaper::ShaperSpec>,
 }

@@ -10,12 +10,13 @@ use crate::setup::{at, c, err, limits, param, start, vector, Setup};
 use crate::ScenarioError;
 use flex_ctrl::laws::cheong_chung_youm::{CartesianGains, CheongChungYoum, TipSensors};
 use flex_ctrl::laws::deluca_siciliano::{
-    DeLucaSiciliano, GravityCompensation, JointSensors, SET_POINT_FIELD,
+    DeLucaSiciliano, DeLucaSicilianoTracking, GravityCompensation, JointSensors, SET_POINT_FIELD,
 };
 use flex_ctrl::laws::feliu_nested_loops::{
     field as feliu_field, ArmSensors as FeliuSensors, Bandwidth, FeliuNestedLoops, JointPd,
     NestedLoopDesign,
 };
+use flex_ctrl::laws::joint_pd::TrackingJointPd;
 use flex_dyn::nalgebra::{RealField, SVector};
 use flex_dyn::{ParamError, Plant, State};
 
@@ -51,11 +52,34 @@ where
     let m = arm::<T, L, N>(model_data)?;
     let kp = vector::<T, L>("controller.kp", &spec.kp)?;
     let kd = vector::<T, L>("controller.kd", &spec.kd)?;
-    let theta_des = reference::set_point::<T, L>(s)?;
     let compensation = match spec.gravity_compensation {
         GravityCompensationSpec::Constant => GravityCompensation::Constant,
         GravityCompensationSpec::Configuration => GravityCompensation::Configuration,
     };
+    if !matches!(reference::required(s)?, ReferenceSpec::SetPoint(_)) {
+        // A trajectory of the joint angles: the tracking form (θ_d(t), θ̇_d(t)).
+        let x0 = start::<T, N>(s)?;
+        let r: Reference<T, L> =
+            reference::build(reference::required(s)?, joint_angles::<T, L, N>(&p, &x0))?;
+        let law =
+            DeLucaSicilianoTracking::<T, L, 2, N, _>::new(m, kp, kd, r, compensation, limits(s)?)
+                .map_err(|e| param("controller", e))?;
+        return Ok(v.visit(Experiment {
+            closed_loop: crate::families::closed_loop(
+                s,
+                setup,
+                p,
+                law,
+                joint_sensors::<T, L, N>,
+                x0,
+            )?,
+            output: joint_angles::<T, L, N>,
+            reference: r,
+            coordinate_names: coordinate_names::<L>(),
+            law_kind: "deluca_siciliano",
+        }));
+    }
+    let theta_des = reference::set_point::<T, L>(s)?;
     let law = DeLucaSiciliano::<T, L, 2, N>::new(m, kp, kd, theta_des, compensation, limits(s)?)
         .map_err(|e| match e.field {
             SET_POINT_FIELD => param(
@@ -195,7 +219,20 @@ pub(super) fn feliu<T: RealField + Copy, V: Visit<T>>(
             ))
         }
     };
-    let setpoint = reference::set_point::<T, 1>(s)?[0];
+    // The joint PD tracks a trajectory reference (`θ_r(t)`, `θ̇_r(t)`); the nested loops, with
+    // their own set-point filter, regulate to a set point.
+    let x0 = start::<T, 3>(s)?;
+    let tracked = match reference::required(s)? {
+        ReferenceSpec::SetPoint(_) => None,
+        r if !nested => Some(reference::build::<T, 1>(r, feliu_output::<T>(&p, &x0))?),
+        _ => None,
+    };
+    let setpoint = match &tracked {
+        // The joint PD takes only its gains and limit from the design, whose set point is
+        // then just checked finite: the reference's start value.
+        Some(r) => flex_ctrl::trajectory::Trajectory::sample(r, T::zero()).position()[0],
+        None => reference::set_point::<T, 1>(s)?[0],
+    };
     let design = NestedLoopDesign {
         sample_period_s: c(setup.period_s),
         motor_inertia_kg_m2: m.params().links[0].hub_inertia_kg_m2,
@@ -212,8 +249,7 @@ pub(super) fn feliu<T: RealField + Copy, V: Visit<T>>(
     };
     let map = feliu_error(model_data.path);
     let nested_law = FeliuNestedLoops::new(design).map_err(&map)?;
-    let x0 = start::<T, 3>(s)?;
-    let reference = Reference::SetPoint(SVector::<T, 1>::new(setpoint));
+    let reference = tracked.unwrap_or(Reference::SetPoint(SVector::<T, 1>::new(setpoint)));
     macro_rules! run {
         ($law:expr, $kind:expr) => {
             Ok(v.visit(Experiment {
@@ -237,6 +273,48 @@ pub(super) fn feliu<T: RealField + Copy, V: Visit<T>>(
     } else {
         let rigid_inertia = m.mass_matrix(&SVector::zeros())[(0, 0)];
         let pd = JointPd::with_bandwidth_of(&nested_law, rigid_inertia).map_err(&map)?;
-        run!(pd, "feliu_joint_pd")
+        if tracked.is_some() {
+            let law = TrackingJointPd::<T, 1, Reference<T, 1>, FeliuSensors<T>>::from_feliu(
+                &pd, reference,
+            )
+            .map_err(&map)?;
+            run!(law, "feliu_joint_pd")
+        } else {
+            run!(pd, "feliu_joint_pd")
+        }
     }
+}
+
+/// `joint_pd` on the flexible arm: `K_p (θ_d − θ) + K_d (θ̇_d − θ̇)` on the joint encoders, no
+/// gravity term (for a horizontal arm, or to see what gravity does to a plain PD). Output: the
+/// joint angles θ.
+pub(super) fn joint_pd<T, V, const L: usize, const N: usize>(
+    s: &Scenario,
+    setup: &Setup,
+    spec: &JointPdSpec,
+    plant_data: &ArmData,
+    v: V,
+) -> Result<V::Output, ScenarioError>
+where
+    T: RealField + Copy,
+    V: Visit<T>,
+{
+    let p = plant::<T, L, N>(plant_data, setup)?;
+    let x0 = start::<T, N>(s)?;
+    let r: Reference<T, L> =
+        reference::build(reference::required(s)?, joint_angles::<T, L, N>(&p, &x0))?;
+    let law = TrackingJointPd::<T, L, Reference<T, L>, JointSensors<T, L, 2>>::new(
+        vector::<T, L>("controller.kp", &spec.kp)?,
+        vector::<T, L>("controller.kd", &spec.kd)?,
+        r,
+        limits(s)?,
+    )
+    .map_err(|e| param("controller", e))?;
+    Ok(v.visit(Experiment {
+        closed_loop: crate::families::closed_loop(s, setup, p, law, joint_sensors::<T, L, N>, x0)?,
+        output: joint_angles::<T, L, N>,
+        reference: r,
+        coordinate_names: coordinate_names::<L>(),
+        law_kind: "joint_pd",
+    }))
 }

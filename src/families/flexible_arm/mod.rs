@@ -487,6 +487,8 @@ pub(super) fn build<T: RealField + Copy, V: Visit<T>>(
             laws::feliu(s, setup, c, &plant, model, true, v)
         }
         (ControllerSpec::FeliuJointPd(c), 1) => laws::feliu(s, setup, c, &plant, model, false, v),
+        (ControllerSpec::JointPd(c), 1) => laws::joint_pd::<T, V, 1, 3>(s, setup, c, &plant, v),
+        (ControllerSpec::JointPd(c), _) => laws::joint_pd::<T, V, 2, 6>(s, setup, c, &plant, v),
         (
             ControllerSpec::DelucaSiciliano(_)
             | ControllerSpec::CheongChungYoum(_)
