@@ -47,6 +47,26 @@ const SHIPPED: &[&str] = &[
     "taghirad_khosravi_robust_worst_case_20_rad_s_stretched_time",
     "taghirad_khosravi_two_link_composite",
     "taghirad_khosravi_two_link_rigid",
+    // Input shaping (issue 13; tests/shaped_moves.rs).
+    "shaping_feliu_unshaped",
+    "shaping_feliu_zv",
+    "shaping_feliu_zvd",
+    "shaping_feliu_ei",
+    "shaping_feliu_zvd_low",
+    "shaping_feliu_zvd_high",
+    "shaping_two_segment_unshaped",
+    "shaping_two_segment_zv",
+    "shaping_two_segment_zvd",
+    "shaping_two_segment_ei",
+    "shaping_two_segment_zvd_low",
+    "shaping_two_segment_zvd_high",
+    "shaping_deluca_siciliano_unshaped",
+    "shaping_deluca_siciliano_zv",
+    "shaping_deluca_siciliano_zvd",
+    "shaping_deluca_siciliano_ei",
+    "shaping_deluca_siciliano_zvd_low",
+    "shaping_deluca_siciliano_zvd_high",
+    "shaping_deluca_siciliano_ei_two_mode",
 ];
 
 fn scenario_text(name: &str) -> String {

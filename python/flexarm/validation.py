@@ -46,12 +46,14 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
+from . import _native
 from ._core import Result, load_scenario, simulate, simulate_many
 from .scenario_types import ScenarioDict
 
 Row = Dict[str, Any]
 
-#: The five source papers, by the key a ``[validation]`` table names.
+#: The five source papers (and input-shaping theory, for the shaped moves of issue 13), by the
+#: key a ``[validation]`` table names.
 SOURCES = {
     "deluca_siciliano": "De Luca & Siciliano 1993, Regulation of flexible arms under gravity",
     "cheong_chung_youm": "Cheong, Chung & Youm, Cartesian nonlinear PD of flexible arms",
@@ -60,6 +62,8 @@ SOURCES = {
     "feliu": "Feliu, Rattan & Brown, Control of flexible arms with friction in the joints",
     "taghirad_khosravi": "Taghirad & Khosravi (with Spong), composite control of flexible "
     "joint robots",
+    "input_shaping": "Input shaping: Singer & Seering 1990 (ZV, ZVD), Singhose et al. 1994–97 "
+    "(EI); issue 13's bounds",
 }
 
 STATUSES = ("pass", "fail", "reported", "contradicts")
@@ -363,6 +367,45 @@ def _error_growth_per_second(ctx: Context) -> float:
     return float((last / before) ** (1.0 / dt))
 
 
+def _move_end_time(ctx: Context) -> float:
+    """The first recorded time from which the reference stays at its final value (to 1e-12
+    relative): where a rest-to-rest move, shaped or not, comes to rest."""
+    r = ctx.result
+    ref = np.asarray(r.reference)
+    if not len(r.t):
+        return math.nan
+    final = ref[-1]
+    moved = np.nonzero((np.abs(ref - final) > 1e-12 * (1.0 + np.abs(final))).any(axis=1))[0]
+    k = int(moved[-1]) + 1 if moved.size else 0
+    return float(r.t[min(k, len(r.t) - 1)])
+
+
+def _tip_positions(ctx: Context) -> np.ndarray:
+    """The real tip (x, y) at every sample (m), from the plant's own kinematics (the last
+    point of ``flexarm.shapes``)."""
+    if "tip_xy" not in ctx.cache:
+        text = json.dumps(dict(ctx.scenario), default=lambda x: x.tolist())
+        q = np.ascontiguousarray(ctx.result.q, dtype=np.float64)
+        points = np.asarray(_native.shapes(text, q, 2)["points"])
+        ctx.cache["tip_xy"] = points[:, -1, -1, :]
+    return np.asarray(ctx.cache["tip_xy"])
+
+
+def _residual_vibration(ctx: Context, after_s: float = 0.0,
+                        window_s: Optional[float] = None) -> float:
+    """max ‖p_tip − p_tip(end of run)‖ (m) over [t_e + after_s, t_e + after_s + window_s],
+    t_e the time the reference comes to rest (:func:`_move_end_time`): the vibration a move
+    leaves, each run measured the same time after its own move ends."""
+    r = ctx.result
+    if r.diverged or not len(r.t):
+        return math.nan
+    t0 = _move_end_time(ctx) + float(after_s)
+    keep = _window(r, t0, None if window_s is None else t0 + float(window_s))
+    tip = _tip_positions(ctx)
+    d = np.linalg.norm(tip[keep] - tip[-1], axis=1)
+    return float(d.max()) if d.size else math.nan
+
+
 #: Every measure a ``[[validation.checks]]`` entry may name, with its parameters.
 MEASURES: Dict[str, Measure] = {
     "max_abs_error": Measure(
@@ -392,6 +435,14 @@ MEASURES: Dict[str, Measure] = {
     "max_deflection_from_equilibrium": Measure(
         _max_deflection_from_equilibrium, ("t0", "t1"),
         "max over [t0, t1] of |δ_j − δ_eq,j| (m)", angles=False),
+    "move_end_time": Measure(
+        _move_end_time, (),
+        "first time from which the reference stays at its final value (a move at rest)",
+        angles=False),
+    "residual_vibration": Measure(
+        _residual_vibration, ("after_s", "window_s"),
+        "max ‖p_tip − p_tip(end)‖ (m) over [t_e + after_s, t_e + after_s + window_s], t_e the "
+        "move's end", angles=False),
     "error_growth_per_second": Measure(
         _error_growth_per_second, (),
         "max ‖e‖ over the last second / over the second before (inf: diverged)",

@@ -109,13 +109,17 @@ ONE_PER_SOURCE = [
     ("taghirad_khosravi_spong_nominal", "tracks"),                       # lt
     ("taghirad_khosravi_robust_worst_case_stretched_time", "two_norm_reduced"),  # ratio, lt
     ("taghirad_khosravi_rigid_pid", "unbounded"),                        # ge
+    ("shaping_feliu_zvd", "residual_vibration"),                         # ratio, le 5 %
+    ("shaping_two_segment_zvd_low", "residual_vibration"),               # ratio, le 15 %
+    ("shaping_deluca_siciliano_zv", "move_time"),                        # abs, theory
 ]
 
 
 def test_the_rows_cover_the_five_sources() -> None:
     sources = {v.checks_for(flexarm.load_scenario(REPO / "scenarios" / f"{n}.toml"), n)[0]
                for n, _ in ONE_PER_SOURCE}
-    assert sources == set(v.SOURCES) and len(v.SOURCES) == 5
+    # The five papers, and input-shaping theory (issue 13's shaped moves).
+    assert sources == set(v.SOURCES) and len(v.SOURCES) == 6
 
 
 @pytest.mark.parametrize("name, cid", ONE_PER_SOURCE, ids=[f"{n}:{c}" for n, c in ONE_PER_SOURCE])
