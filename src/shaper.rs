@@ -363,7 +363,8 @@ fn mode_weight(model: &LinearModel, pole: Complex<f64>) -> f64 {
 
 /// The scenario with `reference.shaper.modes = "model"` replaced by the modes it stands for
 /// (`None`: nothing to resolve). The closed loop is that of the scenario without the shaper,
-/// linearized at its final state (`flexarm::linear`, `At::Final`).
+/// linearized at its final state (`flexarm::linear`, `At::Final`), the run extended to 1 s
+/// past the end of a `quintic`, `cubic` or `line` move when it is shorter.
 ///
 /// # Errors
 /// The analysis' own errors, and `reference.shaper.modes` when the closed loop has fewer than
@@ -379,6 +380,16 @@ pub fn resolve_model_modes(s: &Scenario) -> Result<Option<Scenario>, ScenarioErr
     let mut unshaped = s.clone();
     if let Some(r) = unshaped.reference.as_mut() {
         r.set_shaper(None);
+        // The target pose is where the move ends: a run cut short (a dry run, a test's short
+        // copy) is extended to 1 s past it, so the modes do not depend on how long it runs.
+        let rest = match r {
+            ReferenceSpec::Quintic(p) | ReferenceSpec::Cubic(p) => Some(p.end_time_s),
+            ReferenceSpec::Line(l) => Some(l.end_time_s),
+            _ => None,
+        };
+        if let Some(end) = rest.filter(|e| e.is_finite()) {
+            unshaped.duration_s = unshaped.duration_s.max(end + 1.0);
+        }
     }
     let outputs: Vec<String> = TIP_OUTPUTS.iter().map(|o| o.to_string()).collect();
     let model = linear::linearize(&unshaped, &At::Final, Some(&outputs), true).map_err(|e| {
