@@ -17,24 +17,27 @@ the structured doubling algorithm), which ``tests/lqr.rs`` checks against its eq
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Dict, Optional, Sequence
+from typing import Any, Dict, Mapping, Optional, Sequence
 
 import numpy as np
 
 from ._core import Scenario, load_scenario
 from ._errors import ScenarioError
-from .linear import LinearModel
+from .linear import LinearModel, need
 
 __all__ = ["Design", "lqr", "place"]
 
 
-def _scipy() -> Any:
-    try:
-        import scipy.linalg
-        import scipy.signal
-    except ImportError as e:  # pragma: no cover - exercised only without scipy
-        raise ImportError("flexarm.design needs scipy: pip install 'flexarm[linear]'") from e
-    return scipy
+class _Scipy:
+    """The two scipy modules the designs use, imported on first use (scipy is optional)."""
+
+    def __init__(self) -> None:
+        self.linalg = need("scipy.linalg", "flexarm.design", package="scipy")
+        self.signal = need("scipy.signal", "flexarm.design", package="scipy")
+
+
+def _scipy() -> _Scipy:
+    return _Scipy()
 
 
 def _bad(path: str, message: str) -> ScenarioError:
@@ -64,7 +67,8 @@ class Design:
         op = self.model.operating_point
         if self.model.kind != "plant" or op is None:
             raise _bad("design", "a scenario needs a design on the plant model (kind 'plant')")
-        scenario = dict(load_scenario(base))
+        scenario: Dict[str, Any] = (dict(base) if isinstance(base, Mapping)
+                                    else dict(load_scenario(base)))
         controller: Dict[str, Any] = {
             "kind": "state_feedback",
             "gain": [[float(v) for v in row] for row in self.gain],
@@ -87,7 +91,7 @@ class Design:
         if op is None:
             raise _bad("design", "the model has no operating point")
 
-        def vec(v: Sequence[float]) -> str:
+        def vec(v: Any) -> str:
             return "[" + ", ".join(f"{float(x):.17e}" for x in v) + "]"
 
         u, x = self.gain.shape
