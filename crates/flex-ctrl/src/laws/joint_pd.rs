@@ -7,7 +7,7 @@
 //!
 //! with `θ_d`, `θ̇_d` the reference's position and velocity at the sample time and diagonal
 //! gains. Held at a constant `θ_d` it is the set-point PD `K_p (θ_d − θ) − K_d θ̇` (the Feliu
-//! comparison law [`JointPd`](super::feliu_nested_loops::JointPd), the joint PD of the
+//! comparison law [`JointPd`], the joint PD of the
 //! two-segment arm): the derivative of the error replaces the derivative of the joint, so a
 //! move at constant speed is followed without the `K_d θ̇_d / K_p` lag of the set-point form,
 //! and the law needs nothing but the joint encoders (and the trajectory, known in advance).
