@@ -277,7 +277,6 @@ impl Visit<D> for TakeApart<'_> {
         };
 
         let qv = SVector::<f64, N>::from_column_slice(&q);
-        let qdv = SVector::<f64, N>::from_column_slice(&qd);
         let uv = SVector::<f64, U>::from_column_slice(&u);
         let plant = &lp.plant;
         // ẋ = f(x, u): A and B, one dual direction per state and input.
@@ -334,7 +333,6 @@ impl Visit<D> for TakeApart<'_> {
                 .map(|o| outputs::evaluate(plant, o, &st))
                 .collect()
         });
-        let _ = qdv;
         Ok(Pieces {
             coordinate_names: names,
             actuated,
