@@ -565,9 +565,20 @@ def build_parser() -> argparse.ArgumentParser:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
 
-    run = sub.add_parser("run", help="simulate one scenario file or shipped scenario")
-    run.add_argument("scenario", help="path to a .toml or .json scenario, or a shipped "
-                     "scenario's name (see `list`)")
+    # Arguments several commands share, declared once (argparse's parent parsers).
+    scenario = argparse.ArgumentParser(add_help=False)
+    scenario.add_argument("scenario", help="path to a .toml or .json scenario, or a shipped "
+                          "scenario's name (see `list`)")
+    folder = argparse.ArgumentParser(add_help=False)
+    folder.add_argument("--dir", help="scenario folder (default: ./scenarios or above, else "
+                        "the shipped ones)")
+    at_help = ("the operating point: initial (the scenario's initial pose), final (where its "
+               "run ends) or JSON, a pose '{\"q\": [...]}' or '[...]' (rad)")
+    operating_point = argparse.ArgumentParser(add_help=False)
+    operating_point.add_argument("--at", default="initial", help=at_help)
+
+    run = sub.add_parser("run", help="simulate one scenario file or shipped scenario",
+                         parents=[scenario])
     run.add_argument("--plot", metavar="FIGURE",
                      help="write the figure here (.png, .pdf, .svg, …; needs flexarm[plot])")
     run.add_argument("--json", metavar="FILE", help="write metrics and divergence here "
@@ -582,14 +593,11 @@ def build_parser() -> argparse.ArgumentParser:
                      help="draw the links' bending this many times larger")
     run.set_defaults(func=_cmd_run)
 
-    lst = sub.add_parser("list", help="list the shipped scenarios")
-    lst.add_argument("--dir", help="scenario folder (default: ./scenarios or above, else "
-                     "the shipped ones)")
+    lst = sub.add_parser("list", help="list the shipped scenarios", parents=[folder])
     lst.set_defaults(func=_cmd_list)
 
-    val = sub.add_parser("validate", help="run every paper experiment against the paper")
-    val.add_argument("--dir", help="scenario folder (default: ./scenarios or above, else "
-                     "the shipped ones)")
+    val = sub.add_parser("validate", help="run every paper experiment against the paper",
+                         parents=[folder])
     val.add_argument("--report", metavar="MD", help="write a Markdown table (and plots)")
     val.add_argument("--json", metavar="FILE", help="write the rows as a JSON list")
     val.add_argument("--workers", type=_workers, default=None,
@@ -597,13 +605,9 @@ def build_parser() -> argparse.ArgumentParser:
     val.add_argument("--no-plots", action="store_true", help="skip the per-experiment plots")
     val.set_defaults(func=_cmd_validate)
 
-    at_help = ("the operating point: initial (the scenario's initial pose), final (where its "
-               "run ends) or JSON, a pose '{\"q\": [...]}' or '[...]' (rad)")
     lin = sub.add_parser("linearize", help="the linear model (A, B, C, D) of a scenario's arm "
-                         "about an operating point, and its poles")
-    lin.add_argument("scenario", help="path to a .toml or .json scenario, or a shipped "
-                     "scenario's name")
-    lin.add_argument("--at", default="initial", help=at_help)
+                         "about an operating point, and its poles",
+                         parents=[scenario, operating_point])
     lin.add_argument("--closed-loop", action="store_true", help="close the loop with the "
                      "scenario's law (discrete time at its control period)")
     lin.add_argument("--outputs", metavar="A,B", help="output names, comma-separated "
@@ -614,12 +618,9 @@ def build_parser() -> argparse.ArgumentParser:
     lin.set_defaults(func=_cmd_linearize)
 
     bode = sub.add_parser("bode", help="the frequency response of one input -> output pair "
-                          "of the linear model")
-    bode.add_argument("scenario", help="path to a .toml or .json scenario, or a shipped "
-                      "scenario's name")
+                          "of the linear model", parents=[scenario, operating_point])
     bode.add_argument("--input", default="0", help="input index or name (default 0)")
     bode.add_argument("--output", default="tip_y", help="output name or index (default tip_y)")
-    bode.add_argument("--at", default="initial", help=at_help)
     bode.add_argument("--closed-loop", action="store_true", help="the closed loop's response "
                       "to a torque added to the law's command")
     bode.add_argument("--fmin", type=float, default=0.1, help="lowest frequency, Hz (0.1)")
