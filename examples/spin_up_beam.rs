@@ -3,17 +3,42 @@
 //! table of `docs/models.md` (mode counts 2–5). Writes `docs/spin_up_beam.svg`.
 //!
 //! `cargo run --release --example spin_up_beam`
+//!
+//! `cargo run --release --example spin_up_beam -- --csv <path> [--repeats N]` instead writes
+//! the stiffened runs' tip deflection every 10 ms for Ω_s = 4, 6, 10 rad/s at 1 … 6 modes
+//! (RK4 at 1 ms, and 6 modes at 0.5 ms as a step-size check) to `<path>` and prints each
+//! run's time per simulated second (best of N, the integration loop alone): the flexarm side
+//! of `benches/peers_flexible.py`. It writes nothing else.
 
 #[path = "../tests/support/spin_up.rs"]
 mod spin_up;
 
+use flex_ctrl::trajectory::SpinUp;
 use flex_dyn::models::flexible_link::Stiffening;
+use flex_dyn::nalgebra::SVector;
+use flex_dyn::prescribed::PrescribedJoints;
+use flex_dyn::{integrate_driven, Method, State};
 use std::fmt::Write as _;
+use std::time::Instant;
 
 const END_S: f64 = 30.0;
 const DT: f64 = 1e-3;
 
 fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if let Some(i) = args.iter().position(|a| a == "--csv") {
+        let path = args.get(i + 1).expect("--csv needs a path");
+        let repeats = match args.iter().position(|a| a == "--repeats") {
+            Some(j) => args
+                .get(j + 1)
+                .and_then(|v| v.parse::<usize>().ok())
+                .filter(|n| *n > 0)
+                .expect("--repeats needs a positive integer"),
+            None => 3,
+        };
+        write_csv(path, repeats);
+        return;
+    }
     println!("| Ω_s (rad/s) | stiffening | peak |w(ℓ)| (m), 2 modes | 3 | 4 | 5 | 4 → 5 |");
     println!("| --- | --- | --- | --- | --- | --- | --- |");
     let mut curves = Vec::new();
@@ -41,6 +66,76 @@ fn main() {
     }
     std::fs::write("docs/spin_up_beam.svg", svg(&curves)).expect("docs/ is writable");
     println!("wrote docs/spin_up_beam.svg");
+}
+
+/// Samples of the CSV: every 10 ms.
+const SAMPLE_S: f64 = 0.01;
+
+/// One stiffened spin-up to `rate` at `dt`: w(ℓ) every [`SAMPLE_S`] and the best wall time
+/// per simulated second over `repeats` runs of the integration loop (the samples included,
+/// the torque not computed).
+fn timed<const M: usize, const N: usize>(rate: f64, dt: f64, repeats: usize) -> (Vec<f64>, f64) {
+    let profile = SpinUp::<f64, 1>::new(SVector::repeat(rate), SVector::repeat(spin_up::RAMP_S))
+        .expect("valid");
+    let input = spin_up::HubAcceleration(profile);
+    let plant = PrescribedJoints::new(spin_up::beam::<M, N>(Stiffening::Centrifugal, 1.0))
+        .expect("joint torque input");
+    let steps = (END_S / dt).round() as usize;
+    let every = (SAMPLE_S / dt).round() as usize;
+    let zero = SVector::<f64, 1>::zeros();
+    let mut best = f64::INFINITY;
+    let mut samples = Vec::new();
+    for _ in 0..repeats {
+        let start = Instant::now();
+        let mut w = Vec::with_capacity(steps / every + 1);
+        let mut s = State::<f64, N>::at_rest(SVector::zeros());
+        for k in 0..=steps {
+            if k % every == 0 {
+                w.push(plant.plant().link_deflection(&s.q, 0, spin_up::LENGTH_M));
+            }
+            if k < steps {
+                s = integrate_driven(&plant, Method::Rk4, &s, &zero, &input, dt * k as f64, dt, 1)
+                    .expect("regular");
+            }
+        }
+        best = best.min(start.elapsed().as_secs_f64() / END_S);
+        samples = w;
+    }
+    (samples, best)
+}
+
+/// The `--csv` mode: see the module doc.
+fn write_csv(path: &str, repeats: usize) {
+    let mut columns: Vec<(String, Vec<f64>)> = Vec::new();
+    println!("rate_rad_s,modes,dt_s,time_per_simulated_s");
+    for rate in [4.0, 6.0, 10.0] {
+        let runs = [
+            (1, DT, timed::<1, 2>(rate, DT, repeats)),
+            (2, DT, timed::<2, 3>(rate, DT, repeats)),
+            (3, DT, timed::<3, 4>(rate, DT, repeats)),
+            (4, DT, timed::<4, 5>(rate, DT, repeats)),
+            (5, DT, timed::<5, 6>(rate, DT, repeats)),
+            (6, DT, timed::<6, 7>(rate, DT, repeats)),
+            (6, DT / 2.0, timed::<6, 7>(rate, DT / 2.0, repeats)),
+        ];
+        for (modes, dt, (w, per_s)) in runs {
+            println!("{rate},{modes},{dt},{per_s:.6e}");
+            columns.push((format!("w_{rate}_{modes}_{dt}"), w));
+        }
+    }
+    let mut out = String::from("t_s");
+    for (name, _) in &columns {
+        let _ = write!(out, ",{name}");
+    }
+    out.push('\n');
+    for k in 0..columns[0].1.len() {
+        let _ = write!(out, "{:.2}", SAMPLE_S * k as f64);
+        for (_, w) in &columns {
+            let _ = write!(out, ",{:.12e}", w[k]);
+        }
+        out.push('\n');
+    }
+    std::fs::write(path, out).expect("the CSV path is writable");
 }
 
 /// Two panels: stiffened (left), unstiffened clipped to ±1 m (right).
