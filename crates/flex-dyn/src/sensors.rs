@@ -1,5 +1,5 @@
-//! What a real arm measures, channel by channel: encoders, tachometers, strain gauges and a
-//! tip camera, each read through the same signal chain of bias, additive Gaussian noise,
+//! What a real arm measures, channel by channel: encoders, tachometers, strain gauges, a
+//! tip accelerometer and a tip camera, each read through the same signal chain of bias, additive Gaussian noise,
 //! quantization, saturation and an optional one-sample delay.
 //!
 //! A [`Channel`] is one scalar reading: *what* it measures ([`Quantity`], evaluated on the
@@ -35,16 +35,50 @@
 //!   so the gauge is stored as the row `c ∂κ/∂q` evaluated once at construction and read as one
 //!   dot product;
 //! - **tip camera**: the tip position's x or y (m) in the base frame
-//!   ([`LinkShapes::link_point`] at the last link's length).
+//!   ([`LinkShapes::link_point`] at the last link's length);
+//! - **tip accelerometer**, one axis of a body-fixed accelerometer at the tip of the last link
+//!   (m/s², below).
+//!
+//! ## The tip accelerometer
+//!
+//! The sensor sits at the tip point `p(q)` (the last link's point at its length) with its axes
+//! turned by the angle ψ of the centerline's tangent there ([`TipMotion`]). Rigid plus
+//! elastic: `p` carries every link's deflection and the frames the links before turn it by, so
+//! with `J = ∂p/∂q`
+//!
+//! ```text
+//! ṗ = J q̇,     p̈ = J q̈ + J̇ q̇                      (J̇ q̇: centripetal and Coriolis terms)
+//! f = p̈ − g                                        (specific force; g the plant's gravity)
+//! x_b = (cos ψ, sin ψ),   y_b = (−sin ψ, cos ψ)     (the tip tangent and its normal)
+//! normal     = x_b · f                             (along the beam at the tip, outward)
+//! tangential = y_b · f                             (across the beam: the tip's path in a
+//!                                                    rigid rotation, counter-clockwise > 0)
+//! ```
+//!
+//! The names are those of the tip's path in a rigid rotation about the joint: the tangential
+//! axis is the direction a rigid link's tip moves (a link of length L spinning up at α reads
+//! `α L`), the normal axis points along the beam away from the joint, so the centripetal
+//! acceleration of a link turning at ω reads `−ω² L`. **Gravity is included**, as a real MEMS
+//! accelerometer measures specific force: at rest the reading is `−g` on the axes (a
+//! horizontal link at rest under g₀ along −y reads `tangential = +g₀`, `normal = 0`). The
+//! frame's rotation enters through the axes only: `p̈` is the inertial acceleration of the
+//! tip point (the accelerometer sits on it, no lever arm), projected on the rotating axes.
+//!
+//! The reading depends on q̈, that is on the applied torque: [`Channel::ideal_at`] and
+//! [`SensorArray::read_at`] take q̈ beside the state (the caller's forward dynamics), and
+//! [`Channel::ideal`] / [`SensorArray::read`] read with q̈ = 0 (exact for every other
+//! channel). The kinematics is the plant's own [`LinkShapes::tip_motion`]; the work is one
+//! `tip_motion`, one sine and one cosine per accelerometer channel, the same every sample.
 //!
 //! The generator is the project's one [`SplitMix64`]; the normal numbers come from
 //! [`standard_normal`] (Box–Muller, two uniforms per number, no rejection loop).
 
+use crate::fixed_cost;
 use crate::random::SplitMix64;
-use crate::shape::LinkShapes;
+use crate::shape::{LinkShapes, TipMotion};
 use crate::validate::{finite, positive, Field};
 use crate::{ParamError, State};
-use nalgebra::{RealField, SVector};
+use nalgebra::{RealField, SVector, Vector2};
 
 fn cst<T: RealField + Copy>(x: f64) -> T {
     nalgebra::convert::<f64, T>(x)
@@ -140,6 +174,32 @@ pub enum Quantity<T: RealField + Copy, const N: usize> {
     TipX,
     /// Tip y in the base frame (m).
     TipY,
+    /// One axis of the tip accelerometer: the specific force `p̈ − g` (m/s²) on that axis
+    /// (module docs), with `gravity` the plant's acceleration of gravity (base frame, m/s²).
+    TipAcceleration {
+        /// Which axis.
+        axis: AccelerometerAxis,
+        /// g (m/s², base frame), taken from the plant at construction.
+        gravity: Vector2<T>,
+    },
+}
+
+/// An axis of the tip accelerometer (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum AccelerometerAxis {
+    /// Across the beam at the tip (the tip tangent turned by +90°): a rigid link's `α L`.
+    Tangential,
+    /// Along the beam at the tip, outward: a rigid link's centripetal `−ω² L`.
+    Normal,
+}
+
+impl<T: RealField + Copy, const N: usize> Quantity<T, N> {
+    /// Whether the quantity depends on q̈ (the accelerometer's): then the reading needs
+    /// [`Channel::ideal_at`] with the plant's acceleration.
+    pub fn reads_acceleration(&self) -> bool {
+        matches!(self, Self::TipAcceleration { .. })
+    }
 }
 
 /// One scalar sensor reading: what it measures and its signal chain.
@@ -215,6 +275,27 @@ impl<T: RealField + Copy, const N: usize> Channel<T, N> {
         Ok(Self::new(Quantity::Linear(row)))
     }
 
+    /// One axis of a tip accelerometer on `plant` (module docs: specific force, gravity
+    /// included), ideal. The plant's gravity is read here, once.
+    ///
+    /// # Errors
+    /// `tip_accelerometer.plant` when the plant gives no second-order tip kinematics
+    /// ([`LinkShapes::tip_motion`] is `None`).
+    pub fn tip_accelerometer<P: LinkShapes<T, N>>(
+        plant: &P,
+        axis: AccelerometerAxis,
+    ) -> Result<Self, ParamError> {
+        let zero = SVector::<T, N>::zeros();
+        if plant.tip_motion(&zero, &zero, &zero).is_none() {
+            return Err(in_group("tip_accelerometer", "plant")
+                .error("must give its tip's second-order kinematics", T::zero()));
+        }
+        Ok(Self::new(Quantity::TipAcceleration {
+            axis,
+            gravity: plant.gravity_acceleration(),
+        }))
+    }
+
     /// A camera's tip x (m), ideal.
     pub fn tip_x() -> Self {
         Self::new(Quantity::TipX)
@@ -262,9 +343,22 @@ impl<T: RealField + Copy, const N: usize> Channel<T, N> {
         self
     }
 
-    /// The noise-free, undelayed value of what the channel measures at `state`.
+    /// The noise-free, undelayed value of what the channel measures at `state`, with q̈ = 0
+    /// (exact for every channel but an accelerometer: [`ideal_at`](Self::ideal_at)).
     #[inline]
     pub fn ideal<P: LinkShapes<T, N>>(&self, plant: &P, state: &State<T, N>) -> T {
+        self.ideal_at(plant, state, &SVector::zeros())
+    }
+
+    /// The noise-free, undelayed value of what the channel measures at `state` when the
+    /// plant accelerates at `qdd` (q̈; only an accelerometer reads it).
+    #[inline]
+    pub fn ideal_at<P: LinkShapes<T, N>>(
+        &self,
+        plant: &P,
+        state: &State<T, N>,
+        qdd: &SVector<T, N>,
+    ) -> T {
         let at = |v: &SVector<T, N>, i: usize| v.get(i).copied().unwrap_or_else(T::zero);
         match &self.quantity {
             Quantity::Coordinate(i) => at(&state.q, *i),
@@ -279,7 +373,25 @@ impl<T: RealField + Copy, const N: usize> Channel<T, N> {
                     tip.y
                 }
             }
+            Quantity::TipAcceleration { axis, gravity } => plant
+                .tip_motion(&state.q, &state.qd, qdd)
+                .map_or_else(T::zero, |m| specific_force(&m, gravity, *axis)),
         }
+    }
+}
+
+/// The accelerometer's reading on `axis` of the tip frame `m` under gravity `g` (module docs):
+/// `(p̈ − g)` projected on the tip's normal (tangential axis) or tangent (normal axis).
+pub fn specific_force<T: RealField + Copy>(
+    m: &TipMotion<T>,
+    g: &Vector2<T>,
+    axis: AccelerometerAxis,
+) -> T {
+    let f = m.acceleration - g;
+    let (s, c) = fixed_cost::sin_cos(m.angle);
+    match axis {
+        AccelerometerAxis::Tangential => -s * f.x + c * f.y,
+        AccelerometerAxis::Normal => c * f.x + s * f.y,
     }
 }
 
@@ -338,24 +450,56 @@ impl<T: RealField + Copy, const N: usize, const Y: usize> SensorArray<T, N, Y> {
         }
     }
 
-    /// Every channel's noise-free, undelayed value at `state`.
+    /// Whether a channel reads q̈ (an accelerometer): then read with
+    /// [`read_at`](Self::read_at) and the plant's acceleration.
+    pub fn reads_acceleration(&self) -> bool {
+        self.channels
+            .iter()
+            .any(|c| c.quantity.reads_acceleration())
+    }
+
+    /// Every channel's noise-free, undelayed value at `state` (q̈ = 0).
     pub fn ideal<P: LinkShapes<T, N>>(&self, plant: &P, state: &State<T, N>) -> SVector<T, Y> {
         SVector::from_fn(|k, _| self.channels[k].ideal(plant, state))
     }
 
-    /// The readings at this sample (module docs): one normal number drawn per channel, the
-    /// delayed channels returning what they latched at the previous sample.
+    /// Every channel's noise-free, undelayed value at `state` when the plant accelerates at
+    /// `qdd`.
+    pub fn ideal_at<P: LinkShapes<T, N>>(
+        &self,
+        plant: &P,
+        state: &State<T, N>,
+        qdd: &SVector<T, N>,
+    ) -> SVector<T, Y> {
+        SVector::from_fn(|k, _| self.channels[k].ideal_at(plant, state, qdd))
+    }
+
+    /// The readings at this sample with q̈ = 0 ([`read_at`](Self::read_at); exact for an
+    /// array that does not [`read acceleration`](Self::reads_acceleration)).
     pub fn read<P: LinkShapes<T, N>>(
         &self,
         s: &mut SensorArrayState<T, Y>,
         plant: &P,
         state: &State<T, N>,
     ) -> SVector<T, Y> {
+        self.read_at(s, plant, state, &SVector::zeros())
+    }
+
+    /// The readings at this sample (module docs) when the plant accelerates at `qdd`: one
+    /// normal number drawn per channel, the delayed channels returning what they latched at
+    /// the previous sample.
+    pub fn read_at<P: LinkShapes<T, N>>(
+        &self,
+        s: &mut SensorArrayState<T, Y>,
+        plant: &P,
+        state: &State<T, N>,
+        qdd: &SVector<T, N>,
+    ) -> SVector<T, Y> {
         let mut out = SVector::<T, Y>::zeros();
         for k in 0..Y {
             let ch = &self.channels[k];
             let n = standard_normal::<T>(&mut s.rng);
-            let r = ch.model.shape(ch.ideal(plant, state), n);
+            let r = ch.model.shape(ch.ideal_at(plant, state, qdd), n);
             out[k] = if ch.model.delayed && s.primed {
                 s.held[k]
             } else {

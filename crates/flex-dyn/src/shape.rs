@@ -57,10 +57,90 @@ pub trait LinkShapes<T: RealField + Copy, const N: usize> {
     fn flexural_rigidity(&self, _link: usize) -> Option<T> {
         None
     }
+
+    /// The motion of the tip frame of the last link at `(q, q̇, q̈)` (second-order kinematics:
+    /// what a tip accelerometer reads, `crate::sensors`); `None` for plants that do not
+    /// provide it, which is the default.
+    fn tip_motion(
+        &self,
+        _q: &SVector<T, N>,
+        _qd: &SVector<T, N>,
+        _qdd: &SVector<T, N>,
+    ) -> Option<TipMotion<T>> {
+        None
+    }
+
+    /// The acceleration of gravity in the base frame (m/s²), as the plant's dynamics applies
+    /// it: what an accelerometer at rest reads the opposite of. Zero by default (plants that
+    /// give [`tip_motion`](Self::tip_motion) give theirs).
+    fn gravity_acceleration(&self) -> Vector2<T> {
+        Vector2::zeros()
+    }
+}
+
+/// The motion of the frame carried by the tip of the last link: its origin is the tip point
+/// `p` (the point of the last link at its length), its x axis the tangent of the link's
+/// centerline there, at the angle `angle` from the base frame's x axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TipMotion<T> {
+    /// Tip position p (m, base frame).
+    pub position: Vector2<T>,
+    /// ṗ (m/s, base frame).
+    pub velocity: Vector2<T>,
+    /// p̈ (m/s², base frame): the inertial acceleration of the tip point.
+    pub acceleration: Vector2<T>,
+    /// Angle ψ of the centerline's tangent at the tip (rad, counter-clockwise from the base x
+    /// axis).
+    pub angle: T,
+    /// ψ̇ (rad/s).
+    pub angular_rate: T,
 }
 
 /// Friction adds forces, not geometry: the shape is the wrapped plant's.
 impl<T, P, const N: usize> LinkShapes<T, N> for WithFriction<T, P, N>
+where
+    T: RealField + Copy,
+    P: LinkShapes<T, N>,
+{
+    const LINKS: usize = P::LINKS;
+
+    fn link_length(&self, link: usize) -> T {
+        self.plant().link_length(link)
+    }
+
+    fn link_point(&self, q: &SVector<T, N>, link: usize, x_m: T) -> Vector2<T> {
+        self.plant().link_point(q, link, x_m)
+    }
+
+    fn link_curvature(&self, q: &SVector<T, N>, link: usize, x_m: T) -> T {
+        self.plant().link_curvature(q, link, x_m)
+    }
+
+    fn flexural_rigidity(&self, link: usize) -> Option<T> {
+        self.plant().flexural_rigidity(link)
+    }
+
+    fn motor_direction(&self, q: &SVector<T, N>, link: usize) -> Option<T> {
+        self.plant().motor_direction(q, link)
+    }
+
+    fn tip_motion(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        qdd: &SVector<T, N>,
+    ) -> Option<TipMotion<T>> {
+        self.plant().tip_motion(q, qd, qdd)
+    }
+
+    fn gravity_acceleration(&self) -> Vector2<T> {
+        self.plant().gravity_acceleration()
+    }
+}
+
+/// Prescribing the joints' motion changes the dynamics, not the geometry: the shape is the
+/// wrapped plant's.
+impl<T, P, const N: usize> LinkShapes<T, N> for crate::prescribed::PrescribedJoints<P>
 where
     T: RealField + Copy,
     P: LinkShapes<T, N>,

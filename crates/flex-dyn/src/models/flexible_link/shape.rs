@@ -8,7 +8,7 @@
 use super::modal::{curvature, shape};
 use super::{FlexibleLinkArm, LinkModes};
 use crate::fixed_cost;
-use crate::shape::LinkShapes;
+use crate::shape::{LinkShapes, TipMotion};
 use nalgebra::{RealField, SVector, Vector2};
 
 impl<T: RealField + Copy, const M: usize> LinkModes<T, M> {
@@ -122,5 +122,38 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const N: usize> LinkSh
 
     fn flexural_rigidity(&self, link: usize) -> Option<T> {
         Some(self.params.links[link.min(L - 1)].flexural_rigidity_nm2)
+    }
+
+    /// The tip point `p = h(q)` of [`tip_kinematics`](FlexibleLinkArm::tip_kinematics) and
+    /// its derivatives `ṗ = J q̇`, `p̈ = J q̈ + J̇ q̇` (the velocity product of
+    /// `tip_kinematics`: the centripetal `−α̇² (ℓ e + φδ n)` and Coriolis `−2 α̇ φδ̇ e` terms of
+    /// every link); the frame turned by the last link's tip slope, `ψ = α_L + Σⱼ φ'_Lj(ℓ)
+    /// δ_Lj`, the angle the model gives the payload's rotary inertia (the small-deflection
+    /// slope, as the next link would be mounted), so `ψ̇ = a_ψ · q̇` with the same row.
+    fn tip_motion(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        qdd: &SVector<T, N>,
+    ) -> Option<TipMotion<T>> {
+        let k = self.tip_kinematics(q, qd);
+        let last = L - 1;
+        let mut row = self.angle_rows[last];
+        for j in 0..M {
+            row[Self::delta_index(last, j)] = self.modes[last].dphi_tip[j];
+        }
+        Some(TipMotion {
+            position: k.position,
+            velocity: k.jacobian * qd,
+            acceleration: k.jacobian * qdd + k.velocity_product,
+            angle: row.dot(q),
+            angular_rate: row.dot(qd),
+        })
+    }
+
+    /// `(0, −g₀)`: the model's gravity acts along −y (its potential is zero with every link
+    /// horizontal).
+    fn gravity_acceleration(&self) -> Vector2<T> {
+        Vector2::new(T::zero(), -self.params.gravity_m_s2)
     }
 }
