@@ -17,13 +17,13 @@
 pub mod law;
 
 use crate::linear::observer::{kalman, ObserverError};
-use crate::linear::{self, At};
+use crate::linear::{self, dual, At};
 use crate::scenario::Scenario;
 use crate::setup::{c, err, param, Setup};
 use crate::{ScenarioError, SimResult, Table};
 use flex_ctrl::observer::{Estimated, LinearObserver, ModelPredictor, ObserverGains};
 use flex_dyn::nalgebra::{DMatrix, DVector, RealField, SMatrix, SVector};
-use flex_dyn::sensors::{Channel, Quantity, SensorArray};
+use flex_dyn::sensors::{AccelerometerAxis, Channel, Quantity, SensorArray};
 use flex_dyn::shape::LinkShapes;
 use flex_dyn::{Method, ParamError, Plant, State};
 use law::{Measured, ScenarioObserver, MAX_READINGS};
@@ -114,6 +114,36 @@ pub enum ReadingSpec {
         #[serde(default)]
         delayed: bool,
     },
+    /// One axis of a body-fixed accelerometer at the tip of the last link: the specific
+    /// force `p̈ − g` (m/s², gravity included) on `"tangential"` (across the beam) or
+    /// `"normal"` (along it, outward) — `flex_dyn::sensors`, docs/estimation.md.
+    Accelerometer {
+        /// `"tangential"` or `"normal"`.
+        axis: String,
+        /// Additive Gaussian noise σ (m/s²), > 0 for the Kalman design.
+        #[serde(default)]
+        noise_std: f64,
+        /// Constant bias (m/s²).
+        #[serde(default)]
+        bias: f64,
+        /// Delivered one sample late.
+        #[serde(default)]
+        delayed: bool,
+    },
+    /// A camera's reading of the tip position in the base frame (m): `"x"` or `"y"`.
+    Camera {
+        /// `"x"` or `"y"`.
+        axis: String,
+        /// Additive Gaussian noise σ (m), > 0 for the Kalman design.
+        #[serde(default)]
+        noise_std: f64,
+        /// Constant bias (m).
+        #[serde(default)]
+        bias: f64,
+        /// Delivered one sample late.
+        #[serde(default)]
+        delayed: bool,
+    },
 }
 
 impl ReadingSpec {
@@ -136,6 +166,18 @@ impl ReadingSpec {
                 bias,
                 delayed,
                 ..
+            }
+            | Self::Accelerometer {
+                noise_std,
+                bias,
+                delayed,
+                ..
+            }
+            | Self::Camera {
+                noise_std,
+                bias,
+                delayed,
+                ..
             } => (noise_std, bias, delayed),
         }
     }
@@ -146,6 +188,8 @@ impl ReadingSpec {
             Self::Encoder { joint, .. } => format!("encoder{}", joint + 1),
             Self::Tachometer { joint, .. } => format!("tachometer{}", joint + 1),
             Self::StrainGauge { link, x_m, .. } => format!("strain{}@{x_m}", link + 1),
+            Self::Accelerometer { axis, .. } => format!("tip_accel_{axis}"),
+            Self::Camera { axis, .. } => format!("tip_{axis}"),
         }
     }
 }
@@ -190,6 +234,30 @@ where
             ..
         } => Channel::strain_gauge(plant, *link, c(*x_m), c(*half_thickness_m))
             .map_err(|e| crate::setup::at(format!("{path}.{}", e.field), e))?,
+        ReadingSpec::Accelerometer { axis, .. } => {
+            let axis = match axis.as_str() {
+                "tangential" => AccelerometerAxis::Tangential,
+                "normal" => AccelerometerAxis::Normal,
+                other => {
+                    return Err(err(
+                        format!("{path}.axis"),
+                        format!("must be \"tangential\" or \"normal\", got {other:?}"),
+                    ))
+                }
+            };
+            Channel::tip_accelerometer(plant, axis)
+                .map_err(|e| err(format!("{path}.kind"), e.to_string()))?
+        }
+        ReadingSpec::Camera { axis, .. } => match axis.as_str() {
+            "x" => Channel::tip_x(),
+            "y" => Channel::tip_y(),
+            other => {
+                return Err(err(
+                    format!("{path}.axis"),
+                    format!("must be \"x\" or \"y\", got {other:?}"),
+                ))
+            }
+        },
     };
     let (noise_std, bias, delayed) = r.chain();
     let ch = ch.with_noise_std(c(noise_std)).with_bias(c(bias));
@@ -200,17 +268,68 @@ where
     Ok(ch)
 }
 
+/// Whether the reading is linear in the state (its output row is exact everywhere).
+fn is_linear<T: RealField + Copy, const N: usize>(ch: &Channel<T, N>) -> bool {
+    matches!(
+        ch.quantity,
+        Quantity::Coordinate(_) | Quantity::Rate(_) | Quantity::Linear(_)
+    )
+}
+
 /// Which coordinate or rate the reading is, or its row on q: the output map's row (2N wide).
+/// Zero for the readings that are not linear in the state (their rows come from
+/// [`nonlinear_rows`]).
 fn output_row<const N: usize>(ch: &Channel<f64, N>) -> DVector<f64> {
     let mut row = DVector::zeros(2 * N);
     match &ch.quantity {
         Quantity::Coordinate(i) => row[*i] = 1.0,
         Quantity::Rate(i) => row[N + *i] = 1.0,
         Quantity::Linear(r) => row.rows_mut(0, N).copy_from(r),
-        // Not offered by `estimator.sensors` (a camera's tip is not linear in the state).
-        Quantity::TipX | Quantity::TipY => {}
+        Quantity::TipX | Quantity::TipY | Quantity::TipAcceleration { .. } => {}
     }
     row
+}
+
+/// The exact linearization of the readings that are not linear in the state (a camera's tip,
+/// an accelerometer), by dual numbers on the plant's own code (`crate::linear::dual`): the
+/// reading `h(x, u)` at `x = (q, q̇)` with `q̈` the plant's forward dynamics under `u`, its
+/// value and Jacobian `[∂h/∂x  ∂h/∂u]` at `(x*, u*)` (an accelerometer's `∂h/∂u` is the
+/// D term: it reads the torque through q̈). With `rest`, the arm held still instead
+/// (`q̇ = 0`, `q̈ = 0`: the start-up reading, module docs), differentiated in q alone.
+fn nonlinear_rows<P, const N: usize, const U: usize>(
+    plant: &P,
+    channels: &[Channel<dual::D, N>],
+    x_op: &[f64],
+    u_op: &[f64],
+    rest: bool,
+) -> (Vec<f64>, DMatrix<f64>)
+where
+    P: LinkShapes<dual::D, N> + Plant<dual::D, N, U>,
+{
+    let z: Vec<f64> = if rest {
+        x_op[..N].to_vec()
+    } else {
+        x_op.iter().chain(u_op).copied().collect()
+    };
+    dual::jacobian(&z, channels.len(), |z| {
+        let at = |k: usize| z.get(k).copied().unwrap_or_else(|| dual::constant(0.0));
+        let state = State::new(
+            SVector::<dual::D, N>::from_fn(|i, _| at(i)),
+            SVector::<dual::D, N>::from_fn(|i, _| if rest { at(usize::MAX) } else { at(N + i) }),
+        );
+        let u = SVector::<dual::D, U>::from_fn(|i, _| at(2 * N + i));
+        let qdd = if rest || !channels.iter().any(|c| c.quantity.reads_acceleration()) {
+            SVector::zeros()
+        } else {
+            plant
+                .forward_dynamics(&state.q, &state.qd, &u)
+                .unwrap_or_else(|_| SVector::from_element(dual::constant(f64::NAN)))
+        };
+        channels
+            .iter()
+            .map(|c| c.ideal_at(plant, &state, &qdd))
+            .collect()
+    })
 }
 
 fn at_of(spec: &EstimatorSpec) -> Result<At, ScenarioError> {
@@ -228,19 +347,34 @@ struct Design {
     a: DMatrix<f64>,
     b: DMatrix<f64>,
     c: DMatrix<f64>,
+    d: DMatrix<f64>,
     gain: DMatrix<f64>,
     x_op: DVector<f64>,
     u_op: DVector<f64>,
     y_op: DVector<f64>,
     rest: DMatrix<f64>,
+    /// The readings of the arm held still at q* (`rest`'s reference).
+    y_rest: DVector<f64>,
 }
 
-fn design<const N: usize>(
+/// The channels of the readings that are not linear in the state, in dual numbers on the
+/// dual plant, and which readings they are.
+struct Nonlinear<'a, PD, const N: usize> {
+    plant: &'a PD,
+    channels: Vec<Channel<dual::D, N>>,
+    index: Vec<usize>,
+}
+
+fn design<PD, const N: usize, const U: usize>(
     s: &Scenario,
     setup: &Setup,
     spec: &EstimatorSpec,
     channels: &[Channel<f64, N>],
-) -> Result<Design, ScenarioError> {
+    nonlinear: &Nonlinear<'_, PD, N>,
+) -> Result<Design, ScenarioError>
+where
+    PD: LinkShapes<dual::D, N> + Plant<dual::D, N, U>,
+{
     if !(spec.process_accel_std.is_finite() && spec.process_accel_std > 0.0) {
         return Err(err(
             "estimator.process_accel_std",
@@ -283,6 +417,36 @@ fn design<const N: usize>(
     let p = channels.len();
     m.c = DMatrix::from_fn(p, n, |r, k| output_row(&channels[r])[k]);
     m.d = DMatrix::zeros(p, u);
+    let op = &m.operating_point;
+    let x_star: Vec<f64> = op.q.iter().chain(&op.qd).copied().collect();
+    let u_star = op.u.clone();
+    let (mut h_star, mut h_rest) = (Vec::new(), Vec::new());
+    let mut rest_rows = DMatrix::zeros(0, 0);
+    if !nonlinear.index.is_empty() {
+        let at_op = nonlinear_rows::<PD, N, U>(
+            nonlinear.plant,
+            &nonlinear.channels,
+            &x_star,
+            &u_star,
+            false,
+        );
+        let held = nonlinear_rows::<PD, N, U>(
+            nonlinear.plant,
+            &nonlinear.channels,
+            &x_star,
+            &u_star,
+            true,
+        );
+        for (r, &k) in nonlinear.index.iter().enumerate() {
+            for j in 0..n {
+                m.c[(k, j)] = at_op.1[(r, j)];
+            }
+            for j in 0..u {
+                m.d[(k, j)] = at_op.1[(r, n + j)];
+            }
+        }
+        (h_star, h_rest, rest_rows) = (at_op.0, held.0, held.1);
+    }
     m.output_names = spec.sensors.iter().map(ReadingSpec::name).collect();
     // Over one period an acceleration a moves q by a h²/2 and q̇ by a h.
     let h = setup.period_s;
@@ -299,18 +463,47 @@ fn design<const N: usize>(
         ObserverError::Unobservable(_) => err("estimator.sensors", e.to_string()),
         ObserverError::Design(_) => err("estimator", e.to_string()),
     })?;
-    let rest = d
-        .rest_estimator()
-        .map_err(|e| err("estimator", e.to_string()))?;
+    let mut y_op = d.y_op.clone();
+    for (r, &k) in nonlinear.index.iter().enumerate() {
+        y_op[k] = h_star[r];
+    }
+    let (rest, y_rest) = if nonlinear.index.is_empty() {
+        let rest = d
+            .rest_estimator()
+            .map_err(|e| err("estimator", e.to_string()))?;
+        (rest, y_op.clone())
+    } else {
+        // The rest estimator of `ObserverDesign::rest_estimator` (the pseudo-inverse of the
+        // coordinate columns, its tolerance), on the readings of the arm held still: a
+        // nonlinear reading's row there is its own (an accelerometer at rest reads gravity
+        // alone), not the moving arm's (which differentiates q̈ through the dynamics).
+        let coords = n / 2;
+        let mut cq = d.c.columns(0, coords).into_owned();
+        let mut y_rest = y_op.clone();
+        for (r, &k) in nonlinear.index.iter().enumerate() {
+            for j in 0..coords {
+                cq[(k, j)] = rest_rows[(r, j)];
+            }
+            y_rest[k] = h_rest[r];
+        }
+        let pinv = cq
+            .pseudo_inverse(1e-12 * d.c.amax().max(f64::MIN_POSITIVE))
+            .map_err(|e| err("estimator", format!("the start-up estimator: {e}")))?;
+        let mut rest = DMatrix::zeros(n, p);
+        rest.view_mut((0, 0), (coords, p)).copy_from(&pinv);
+        (rest, y_rest)
+    };
     Ok(Design {
         a: d.a,
         b: d.b,
         c: d.c,
+        d: d.d,
         gain: d.gain,
         x_op: d.x_op,
         u_op: d.u_op,
-        y_op: d.y_op,
+        y_op,
         rest,
+        y_rest,
     })
 }
 
@@ -328,10 +521,13 @@ fn padded<T: RealField + Copy, const R: usize, const C: usize>(
 }
 
 /// The parts of an estimated loop the family supplies.
-pub(crate) struct Parts<T: RealField + Copy, SF, S, M, const N: usize> {
+pub(crate) struct Parts<T: RealField + Copy, SF, SD, S, M, const N: usize> {
     /// The simulated arm, in f64 (the design's sensor rows).
     pub arm_f64: SF,
-    /// The simulated arm in the loop's scalar (the runtime sensors).
+    /// The simulated plant in dual numbers (the exact linearization of the readings that are
+    /// not linear in the state).
+    pub plant_dual: SD,
+    /// The simulated plant in the loop's scalar (the runtime sensors; an accelerometer's q̈).
     pub arm: S,
     /// The controller's model (a `model_predictor`'s prediction).
     pub model: M,
@@ -343,18 +539,19 @@ pub(crate) struct Parts<T: RealField + Copy, SF, S, M, const N: usize> {
 
 /// `law` run on the estimate of the scenario's `estimator`: the measurement chain and the
 /// observer designed at setup (module docs).
-pub(crate) fn wrap<T, SF, S, M, Law, const N: usize, const X: usize, const U: usize>(
+pub(crate) fn wrap<T, SF, SD, S, M, Law, const N: usize, const X: usize, const U: usize>(
     s: &Scenario,
     setup: &Setup,
     spec: &EstimatorSpec,
-    parts: Parts<T, SF, S, M, N>,
+    parts: Parts<T, SF, SD, S, M, N>,
     law: Law,
 ) -> Result<Measured<S, Law, ScenarioObserver<M, T, N, X, U>, T, N, X>, ScenarioError>
 where
     T: RealField + Copy,
     SF: LinkShapes<f64, N>,
+    SD: LinkShapes<dual::D, N> + Plant<dual::D, N, U>,
     S: LinkShapes<T, N>,
-    M: Plant<T, N, U>,
+    M: Plant<T, N, U> + LinkShapes<T, N> + Clone,
 {
     if s.sensors.is_some() {
         return Err(err(
@@ -371,10 +568,31 @@ where
         ));
     }
     let mut design_channels: Vec<Channel<f64, N>> = Vec::with_capacity(p);
+    let mut nonlinear = Nonlinear {
+        plant: &parts.plant_dual,
+        channels: Vec::new(),
+        index: Vec::new(),
+    };
     for (k, r) in spec.sensors.iter().enumerate() {
-        design_channels.push(channel::<f64, SF, N>(&parts.arm_f64, parts.joints, k, r)?);
+        let ch = channel::<f64, SF, N>(&parts.arm_f64, parts.joints, k, r)?;
+        if !is_linear(&ch) {
+            nonlinear.channels.push(channel::<dual::D, SD, N>(
+                &parts.plant_dual,
+                parts.joints,
+                k,
+                r,
+            )?);
+            nonlinear.index.push(k);
+            if ch.quantity.reads_acceleration() && s.disturbance.is_some() {
+                return Err(err(
+                    format!("estimator.sensors[{k}].kind"),
+                    "an accelerometer reads the plant's acceleration under the command;                      the loop's `disturbance` torque is not handed to the measurement chain,                      so the two cannot be combined",
+                ));
+            }
+        }
+        design_channels.push(ch);
     }
-    let d = design::<N>(s, setup, spec, &design_channels)?;
+    let d = design::<SD, N, U>(s, setup, spec, &design_channels, &nonlinear)?;
     let mut runtime: Vec<Channel<T, N>> = Vec::with_capacity(MAX_READINGS);
     for (k, r) in spec.sensors.iter().enumerate() {
         runtime.push(channel::<T, S, N>(&parts.arm, parts.joints, k, r)?);
@@ -396,13 +614,13 @@ where
         &parts.arm,
         &parts.start,
     );
-    let dy = DVector::from_fn(p, |k, _| crate::run::f64_of(y0[k]) - d.y_op[k]);
+    let dy = DVector::from_fn(p, |k, _| crate::run::f64_of(y0[k]) - d.y_rest[k]);
     let x0 = &d.x_op + &d.rest * dy;
     let gains = ObserverGains::<T, X, U, MAX_READINGS> {
         a: padded(&d.a),
         b: padded(&d.b),
         c: padded(&d.c),
-        d: SMatrix::zeros(),
+        d: padded(&d.d),
         l: padded(&d.gain),
         x_op: padded(&DMatrix::from_column_slice(
             d.x_op.len(),
@@ -429,6 +647,30 @@ where
                 Method::ImexFriction => Method::Rk4,
                 m => m,
             };
+            let reading_model = if nonlinear.index.is_empty() {
+                None
+            } else {
+                let mut on_model: Vec<Channel<T, N>> = Vec::with_capacity(MAX_READINGS);
+                let mut flags = [false; MAX_READINGS];
+                for (k, r) in spec.sensors.iter().enumerate() {
+                    on_model.push(channel::<T, M, N>(&parts.model, parts.joints, k, r)?);
+                    flags[k] = nonlinear.index.contains(&k);
+                }
+                on_model.resize(
+                    MAX_READINGS,
+                    Channel::new(Quantity::Linear(SVector::zeros())),
+                );
+                let on_model: [Channel<T, N>; MAX_READINGS] = match on_model.try_into() {
+                    Ok(a) => a,
+                    Err(_) => return Err(err("estimator.sensors", "internal: channel count")),
+                };
+                Some(law::ReadingModel {
+                    model: parts.model.clone(),
+                    channels: SensorArray::new(on_model)
+                        .map_err(|e| param("estimator.sensors", e))?,
+                    nonlinear: flags,
+                })
+            };
             ScenarioObserver::Model(
                 ModelPredictor::new(
                     parts.model,
@@ -438,6 +680,7 @@ where
                     method,
                 )
                 .map_err(observer_error)?,
+                reading_model,
             )
         }
     };

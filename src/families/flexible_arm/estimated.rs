@@ -51,12 +51,13 @@ where
 {
     let parts = Parts {
         arm_f64: arm::<f64, L, N>(plant_data)?,
-        arm: arm::<T, L, N>(plant_data)?,
+        plant_dual: plant::<crate::linear::dual::D, L, N>(plant_data, setup)?,
+        arm: plant::<T, L, N>(plant_data, setup)?,
         model: arm::<T, L, N>(model_data)?,
         joints: L,
         start: around.start,
     };
-    let measured = wrap::<T, _, _, _, Law, N, X, L>(s, setup, spec, parts, law)?;
+    let measured = wrap::<T, _, _, _, _, Law, N, X, L>(s, setup, spec, parts, law)?;
     Ok(v.visit(Experiment {
         closed_loop: crate::families::closed_loop(
             s,
