@@ -278,7 +278,8 @@ def run_flexarm(modes, repeats):
         t0 = time.perf_counter()
         r = flexarm.simulate(s)
         best = min(best, time.perf_counter() - t0)
-    return dict(peer="flexarm", resolution=f"{modes} modes", dt_s=1e-3 / substeps,
+    return dict(peer="flexarm", resolution=f"{modes} mode{'s' if modes > 1 else ''}",
+                dt_s=1e-3 / substeps,
                 steps=int(SECONDS * 1000 * substeps), frequencies_hz=[float(f) for f in free[:2]],
                 time_per_simulated_s=best / SECONDS, finite=not r.diverged)
 
