@@ -1,33 +1,33 @@
 //! The design half of the firmware's design/runtime split, on the host at build time:
 //!
-//! 1. Puts memory.x where cortex-m-rt's link.x finds it.
-//! 2. Reads the experiment from the shipped scenario `deluca_siciliano_eq8`
-//!    (`python/flexarm/scenarios/deluca_siciliano_eq8.toml`): timing, gains, set point, start.
-//! 3. Designs the observer as `tests/observer.rs` does, with `flexarm` (std, f64): the plant
+//! 1. Reads the experiment from the shipped scenario `deluca_siciliano_eq8`
+//!    (`python/flexarm/scenarios/deluca_siciliano_eq8.toml`) and designs eq. 8 on the f64 model
+//!    (δ_des, the gravity feedforward), as examples/firmware does
+//!    (`flexarm_firmware_support::design`; a field this firmware cannot run fails the build
+//!    naming it).
+//! 2. Designs the observer as `tests/observer.rs` does, with `flexarm` (std, f64): the plant
 //!    linearized at the set point with the sensors' outputs (two joint encoders, strain gauges at
 //!    5 cm and 25 cm of each link), held at the control period; each gauge's noise σ = 1 % of
 //!    the largest strain it reads in the full-state run (`flexarm::simulate`); the steady-state
 //!    Kalman gain for that measurement noise and an unknown acceleration of σ_a = 1 on every
 //!    coordinate (`flexarm::linear::observer::kalman`); the rest estimator that starts the
 //!    estimate from the first reading.
-//! 4. Writes every number as a Rust constant to `$OUT_DIR/design.rs` (each f32 as the f64
+//! 3. Writes every number as a Rust constant to `$OUT_DIR/design.rs` (each f32 as the f64
 //!    followed by `_f64 as f32`: the std side's rounding), which src/main.rs `include!`s.
 //!
-//! The microcontroller then runs no linearization, no Riccati equation and no root finding for
-//! the observer: it multiplies plain matrices. Anything in the scenario this firmware cannot
-//! run fails the build naming the field.
+//! The microcontroller then runs no modal analysis, linearization, Riccati equation or root
+//! finding for the law or the observer: it multiplies plain matrices. (The simulated arm beside
+//! them builds its own model on the device: it stands in for the real arm.) memory.x reaches
+//! the linker from the support crate.
 use flexarm::dyn_core::models::flexible_link::{FlexibleArmParams, TwoLinkFlexibleArm};
 use flexarm::dyn_core::nalgebra::{DMatrix, SVector};
 use flexarm::dyn_core::sensors::Channel;
 use flexarm::dyn_core::State;
 use flexarm::linear::observer::kalman;
 use flexarm::linear::{self, At};
-use std::fmt::Write as _;
-use std::{env, fs, path::PathBuf};
+use flexarm_firmware_support::design::{fail, Constants, Experiment, SCENARIO};
 
-/// The shipped scenario (by name, the file `flexarm::shipped` embeds).
-const SCENARIO: &str = "deluca_siciliano_eq8";
-const SCENARIO_FILE: &str = "../../python/flexarm/scenarios/deluca_siciliano_eq8.toml";
+const FIRMWARE: &str = "firmware-observer";
 /// Encoder resolution (counts per revolution), as issue 14 asks.
 const ENCODER_COUNTS: u32 = 1 << 16;
 /// Strain gauges (link, distance from the joint in m): two per link.
@@ -43,29 +43,18 @@ const SEED: u64 = 14;
 const ACCEL_STD: f64 = 1.0;
 
 fn main() {
-    let out = PathBuf::from(env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
-    fs::copy("memory.x", out.join("memory.x")).expect("copy memory.x");
-    println!("cargo:rustc-link-search={}", out.display());
-    println!("cargo:rerun-if-changed=memory.x");
     println!("cargo:rerun-if-changed=build.rs");
-    println!("cargo:rerun-if-changed={SCENARIO_FILE}");
-    let design = Design::new().unwrap_or_else(|e| fail(&e));
-    fs::write(out.join("design.rs"), design.rust()).expect("write design.rs");
+    let experiment = Experiment::read(FIRMWARE);
+    let eq8 = experiment.eq8().unwrap_or_else(|e| fail(FIRMWARE, &e));
+    let design = Design::new(&experiment).unwrap_or_else(|e| fail(FIRMWARE, &e));
+    let mut constants = Constants::new("examples/firmware-observer/build.rs");
+    constants.experiment(&experiment, &eq8);
+    design.write(&mut constants);
+    constants.write("design.rs");
 }
 
-fn fail(message: &str) -> ! {
-    panic!("\n\nexamples/firmware-observer: {SCENARIO}: {message}\n\n");
-}
-
-/// Everything the firmware needs, in f64.
+/// The sensors' noise and the observer, in f64.
 struct Design {
-    period_s: f64,
-    periods: u64,
-    kp: Vec<f64>,
-    kd: Vec<f64>,
-    set_point: Vec<f64>,
-    q0: Vec<f64>,
-    qd0: Vec<f64>,
     strain_std: Vec<f64>,
     a: DMatrix<f64>,
     b: DMatrix<f64>,
@@ -79,72 +68,16 @@ struct Design {
     spectral_radius: f64,
 }
 
-/// `t[key]` as a list of numbers.
-fn numbers(t: &toml::Table, path: &str, key: &str, len: usize) -> Result<Vec<f64>, String> {
-    let v = t
-        .get(key)
-        .and_then(|v| v.as_array())
-        .ok_or_else(|| format!("`{path}.{key}` must be a list of {len} numbers"))?;
-    if v.len() != len {
-        return Err(format!(
-            "`{path}.{key}` must hold {len} numbers, got {}",
-            v.len()
-        ));
-    }
-    v.iter()
-        .enumerate()
-        .map(|(i, x)| {
-            x.as_float()
-                .or_else(|| x.as_integer().map(|n| n as f64))
-                .ok_or_else(|| format!("`{path}.{key}[{i}]` must be a number, got {x}"))
-        })
-        .collect()
-}
-
-fn table<'a>(t: &'a toml::Table, key: &str) -> Result<&'a toml::Table, String> {
-    t.get(key)
-        .and_then(|v| v.as_table())
-        .ok_or_else(|| format!("`{key}` must be a table"))
-}
-
-fn number(t: &toml::Table, key: &str) -> Result<f64, String> {
-    t.get(key)
-        .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|n| n as f64)))
-        .ok_or_else(|| format!("`{key}` must be a number"))
-}
-
-/// `t[key]` must be `want`.
-fn expect(t: &toml::Table, path: &str, key: &str, want: &str) -> Result<(), String> {
-    match t.get(key).and_then(|v| v.as_str()) {
-        Some(got) if got == want => Ok(()),
-        got => Err(format!(
-            "`{path}.{key}` must be \"{want}\" for this firmware, got {got:?}"
-        )),
-    }
-}
-
 impl Design {
-    fn new() -> Result<Self, String> {
-        let text =
-            fs::read_to_string(SCENARIO_FILE).map_err(|e| format!("{SCENARIO_FILE}: {e}"))?;
-        let s: toml::Table = text.parse().map_err(|e| format!("{SCENARIO_FILE}: {e}"))?;
-        let plant = table(&s, "plant")?;
-        expect(plant, "plant", "kind", "flexible_arm")?;
-        expect(plant, "plant", "preset", "de_luca_siciliano")?;
-        let controller = table(&s, "controller")?;
-        expect(controller, "controller", "kind", "deluca_siciliano")?;
-        expect(controller, "controller", "gravity_compensation", "constant")?;
-        expect(&s, "", "integrator", "rk4")?;
-        if number(&s, "substeps")? != 1.0 {
-            return Err("`substeps` must be 1 for this firmware".into());
+    fn new(experiment: &Experiment) -> Result<Self, String> {
+        if experiment.substeps != 1 || experiment.torque_limit_nm.is_some() {
+            return Err(
+                "`substeps` must be 1 and `actuator` absent: the observer is designed for one \
+                 unsaturated step per period"
+                    .into(),
+            );
         }
-        let reference = table(&s, "reference")?;
-        expect(reference, "reference", "kind", "set_point")?;
-        let start = table(&s, "initial_state")?;
-        let rate = number(&s, "control_rate_hz")?;
-        let duration = number(&s, "duration_s")?;
-        let period_s = 1.0 / rate;
-        let periods = (duration * rate).round() as u64;
+        let period_s = experiment.period_s();
 
         // The full-state run (the shipped one) for the gauges' largest strains.
         let scenario = flexarm::shipped::scenario(SCENARIO).map_err(|e| e.to_string())?;
@@ -170,7 +103,7 @@ impl Design {
             .collect::<Result<Vec<_>, String>>()?;
 
         // The plant at the set point, outputs in the sensors' units, held at the period.
-        let set_point = numbers(reference, "reference", "position", 2)?;
+        let set_point = experiment.set_point.clone();
         let mut names = vec!["theta1".to_string(), "theta2".to_string()];
         names.extend(
             GAUGES
@@ -201,13 +134,6 @@ impl Design {
             DMatrix::from_column_slice(v.len(), 1, v.as_slice())
         };
         Ok(Self {
-            period_s,
-            periods,
-            kp: numbers(controller, "controller", "kp", 2)?,
-            kd: numbers(controller, "controller", "kd", 2)?,
-            set_point,
-            q0: numbers(start, "initial_state", "q", 6)?,
-            qd0: numbers(start, "initial_state", "qd", 6)?,
             strain_std,
             a: k.a.clone(),
             b: k.b.clone(),
@@ -222,49 +148,14 @@ impl Design {
         })
     }
 
-    fn rust(&self) -> String {
-        let mut s =
-            String::from("// Generated by examples/firmware-observer/build.rs; do not edit.\n");
-        let f32s = |v: &[f64]| {
-            let items: Vec<String> = v.iter().map(|x| format!("{x:?}_f64 as f32")).collect();
-            format!("[{}]", items.join(", "))
-        };
-        let mut line = |doc: &str, decl: String| {
-            let _ = writeln!(s, "/// {doc}\npub const {decl};");
-        };
-        line(
-            "The shipped scenario.",
-            format!("SCENARIO_NAME: &str = {SCENARIO:?}"),
-        );
-        line(
-            "Control period (s).",
-            format!("CONTROL_PERIOD_S: f32 = {:?}_f64 as f32", self.period_s),
-        );
-        line(
-            "Control periods of the run.",
-            format!("PERIODS: u64 = {}", self.periods),
-        );
-        line(
-            "K_P (N m/rad).",
-            format!("KP: [f32; 2] = {}", f32s(&self.kp)),
-        );
-        line(
-            "K_D (N m s/rad).",
-            format!("KD: [f32; 2] = {}", f32s(&self.kd)),
-        );
-        line(
-            "θ_des (rad).",
-            format!("SET_POINT: [f32; 2] = {}", f32s(&self.set_point)),
-        );
-        line("Start q.", format!("Q0: [f32; 6] = {}", f32s(&self.q0)));
-        line("Start q̇.", format!("QD0: [f32; 6] = {}", f32s(&self.qd0)));
-        line(
+    fn write(&self, c: &mut Constants) {
+        c.item(
             "Encoder counts per revolution.",
-            format!("ENCODER_COUNTS: u32 = {ENCODER_COUNTS}"),
+            &format!("ENCODER_COUNTS: u32 = {ENCODER_COUNTS}"),
         );
-        line(
+        c.item(
             "Strain gauges: (link, distance from the joint in m).",
-            format!(
+            &format!(
                 "GAUGES: [(usize, f32); 4] = [{}]",
                 GAUGES
                     .iter()
@@ -273,56 +164,41 @@ impl Design {
                     .join(", ")
             ),
         );
-        line(
+        c.f32(
             "Gauge half-thickness (m).",
-            format!("HALF_THICKNESS_M: f32 = {HALF_THICKNESS_M:?}_f64 as f32"),
+            "HALF_THICKNESS_M",
+            HALF_THICKNESS_M,
         );
-        line(
+        c.f32s(
             "Each gauge's noise σ (strain): 1 % of its largest strain in the full-state run.",
-            format!("STRAIN_NOISE_STD: [f32; 4] = {}", f32s(&self.strain_std)),
+            "STRAIN_NOISE_STD",
+            &self.strain_std,
         );
-        line("Seed of the sensor noise.", format!("SEED: u64 = {SEED}"));
-        let matrix = |m: &DMatrix<f64>| f32s(m.as_slice());
-        line(
-            "Observer Φ, column-major (12 × 12).",
-            format!("OBSERVER_A: [f32; 144] = {}", matrix(&self.a)),
-        );
-        line(
-            "Observer Γ, column-major (12 × 2).",
-            format!("OBSERVER_B: [f32; 24] = {}", matrix(&self.b)),
-        );
-        line(
-            "Observer C, column-major (6 × 12).",
-            format!("OBSERVER_C: [f32; 72] = {}", matrix(&self.c)),
-        );
-        line(
-            "Observer D, column-major (6 × 2).",
-            format!("OBSERVER_D: [f32; 12] = {}", matrix(&self.d)),
-        );
-        line(
-            "Kalman gain L, column-major (12 × 6).",
-            format!("OBSERVER_L: [f32; 72] = {}", matrix(&self.l)),
-        );
-        line(
-            "Operating point x*.",
-            format!("X_OP: [f32; 12] = {}", matrix(&self.x_op)),
-        );
-        line(
-            "Operating point u*.",
-            format!("U_OP: [f32; 2] = {}", matrix(&self.u_op)),
-        );
-        line(
-            "Operating point y*.",
-            format!("Y_OP: [f32; 6] = {}", matrix(&self.y_op)),
-        );
-        line(
-            "Rest estimator R (12 × 6, column-major): x̂₀ = x* + R (y₀ − y*).",
-            format!("REST_ESTIMATOR: [f32; 72] = {}", matrix(&self.rest)),
-        );
-        line(
+        c.item("Seed of the sensor noise.", &format!("SEED: u64 = {SEED}"));
+        for (doc, name, m) in [
+            ("Observer Φ, column-major (12 × 12).", "OBSERVER_A", &self.a),
+            ("Observer Γ, column-major (12 × 2).", "OBSERVER_B", &self.b),
+            ("Observer C, column-major (6 × 12).", "OBSERVER_C", &self.c),
+            ("Observer D, column-major (6 × 2).", "OBSERVER_D", &self.d),
+            (
+                "Kalman gain L, column-major (12 × 6).",
+                "OBSERVER_L",
+                &self.l,
+            ),
+            ("Operating point x*.", "X_OP", &self.x_op),
+            ("Operating point u*.", "U_OP", &self.u_op),
+            ("Operating point y*.", "Y_OP", &self.y_op),
+            (
+                "Rest estimator R (12 × 6, column-major): x̂₀ = x* + R (y₀ − y*).",
+                "REST_ESTIMATOR",
+                &self.rest,
+            ),
+        ] {
+            c.f32s(doc, name, m.as_slice());
+        }
+        c.item(
             "ρ(Φ − L C) of the design (f64).",
-            format!("ERROR_SPECTRAL_RADIUS: f64 = {:?}", self.spectral_radius),
+            &format!("ERROR_SPECTRAL_RADIUS: f64 = {:?}", self.spectral_radius),
         );
-        s
     }
 }

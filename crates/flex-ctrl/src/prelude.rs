@@ -30,7 +30,8 @@
 pub use crate::closed_loop::ClosedLoop;
 pub use crate::law::{ControlLaw, Output, TorqueLimits};
 pub use crate::laws::deluca_siciliano::{
-    DeLucaSiciliano, DeLucaSicilianoTracking, GravityCompensation, JointSensors,
+    DeLucaSiciliano, DeLucaSicilianoRuntime, DeLucaSicilianoTracking, GravityCompensation,
+    JointSensors,
 };
 pub use crate::laws::state_feedback::{FullState, StateFeedback};
 pub use crate::observer::{
@@ -45,6 +46,8 @@ pub use nalgebra::{SMatrix, SVector, Vector1, Vector2, Vector3};
 
 /// De Luca–Siciliano's PD+ (eq. 8) on the two-link arm with two modes per link.
 pub type TwoLinkDeLucaSiciliano<T> = DeLucaSiciliano<T, 2, 2, 6>;
+/// Eq. 8's runtime half (constants, no model) on the two-link arm with two modes per link.
+pub type TwoLinkDeLucaSicilianoRuntime<T> = DeLucaSicilianoRuntime<T, 2, 2>;
 /// The two-link arm's joint sensors (θ, θ̇ per joint; δ per mode).
 pub type TwoLinkJointSensors<T> = JointSensors<T, 2, 2>;
 /// The steady-state observer of the two-link arm's 12 states from `Y` readings.
