@@ -3,9 +3,11 @@
 //! integrator evaluates them at its stage times (`flex_dyn::TimeInput`); the law's command
 //! stays under zero-order hold.
 
+use crate::reference::Reference;
 use crate::setup::{c, err, param};
 use crate::ScenarioError;
 use flex_ctrl::signal::Waveform;
+use flex_ctrl::trajectory::Trajectory;
 use flex_dyn::nalgebra::{RealField, SVector};
 use flex_dyn::TimeInput;
 use serde::{Deserialize, Serialize};
@@ -145,25 +147,43 @@ impl<T: RealField + Copy> Channel<T> {
 }
 
 /// The scenario's time input: the sum of its signal sets (the open-loop signals, the
-/// disturbance), one channel per actuator; inactive (zero, skipped) when there is none.
-#[derive(Debug, Clone, PartialEq)]
-pub struct InputSignal<T, const U: usize> {
+/// disturbance), one channel per actuator; inactive (zero, skipped) when there is none. On a
+/// prescribed-motion run (`controller.kind = "prescribed"`) it is instead the reference's
+/// acceleration, the input of `flex_dyn::prescribed::PrescribedJoints`.
+#[derive(Debug, Clone)]
+pub struct InputSignal<T: RealField + Copy, const U: usize> {
     sets: Vec<[Channel<T>; U]>,
+    prescribed: Option<Reference<T, U>>,
 }
 
 impl<T: RealField + Copy, const U: usize> InputSignal<T, U> {
     /// No input.
     pub fn none() -> Self {
-        Self { sets: Vec::new() }
+        Self {
+            sets: Vec::new(),
+            prescribed: None,
+        }
+    }
+
+    /// The joint accelerations of `reference` (rad/s²), evaluated at the integrator's stage
+    /// times, so the driven joints follow it to the integrator's accuracy.
+    pub(crate) fn prescribed(reference: Reference<T, U>) -> Self {
+        Self {
+            sets: Vec::new(),
+            prescribed: Some(reference),
+        }
     }
 }
 
 impl<T: RealField + Copy, const U: usize> TimeInput<T, U> for InputSignal<T, U> {
     fn active(&self) -> bool {
-        !self.sets.is_empty()
+        !self.sets.is_empty() || self.prescribed.is_some()
     }
     fn at(&self, t: T) -> SVector<T, U> {
-        let mut u = SVector::zeros();
+        let mut u = match &self.prescribed {
+            Some(r) => r.sample(t).acceleration(),
+            None => SVector::zeros(),
+        };
         for set in &self.sets {
             for (i, ch) in set.iter().enumerate() {
                 u[i] += ch.at(t);
@@ -372,5 +392,8 @@ pub(crate) fn build<T: RealField + Copy, const U: usize>(
     if let Some(d) = disturbance {
         sets.push(set::<T, U>(&d.signals, "disturbance.signals")?);
     }
-    Ok(InputSignal { sets })
+    Ok(InputSignal {
+        sets,
+        prescribed: None,
+    })
 }

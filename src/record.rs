@@ -78,7 +78,7 @@ impl<T: RealField + Copy> Visit<T> for Record<'_> {
                 record_terms(&mut terms, rows, out.unsaturated.as_slice(), &out.terms);
             }
             if with_input {
-                let input = smp.applied - smp.held;
+                let input = smp.input - smp.held;
                 record_term(&mut terms, rows, "time_input", input.as_slice());
             }
             last = Some(tf);

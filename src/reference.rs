@@ -8,7 +8,7 @@ use crate::ScenarioError;
 use flex_ctrl::laws::cheong_chung_youm::{CartesianPath, CartesianReference};
 use flex_ctrl::shaping::ShapedTrajectory;
 use flex_ctrl::trajectory::{
-    ExponentialReference, Polynomial, Sample, Sinusoid, StraightLine, Trajectory,
+    ExponentialReference, Polynomial, Sample, Sinusoid, SpinUp, StraightLine, Trajectory,
 };
 use flex_dyn::nalgebra::{RealField, SVector};
 
@@ -25,6 +25,8 @@ pub enum Reference<T: RealField + Copy, const D: usize> {
     Line(StraightLine<T, D>),
     /// The two-exponential reference (seed 004).
     Exponential(ExponentialReference<T, D>),
+    /// The Kane–Ryan–Banerjee spin-up to a constant rate.
+    SpinUp(SpinUp<T, D>),
     /// One of the trajectories above through an input shaper (`reference.shaper`).
     Shaped(ShapedTrajectory<Unshaped<T, D>, T, SHAPER_IMPULSES>),
 }
@@ -40,6 +42,8 @@ pub enum Unshaped<T: RealField + Copy, const D: usize> {
     Line(StraightLine<T, D>),
     /// The two-exponential reference.
     Exponential(ExponentialReference<T, D>),
+    /// The spin-up.
+    SpinUp(SpinUp<T, D>),
 }
 
 impl<T: RealField + Copy, const D: usize> Trajectory<T, D> for Unshaped<T, D> {
@@ -49,6 +53,7 @@ impl<T: RealField + Copy, const D: usize> Trajectory<T, D> for Unshaped<T, D> {
             Self::Sinusoid(s) => s.sample(t),
             Self::Line(l) => l.sample(t),
             Self::Exponential(x) => x.sample(t),
+            Self::SpinUp(x) => x.sample(t),
         }
     }
     fn sample_stencil(&self, t: T, h: T) -> [Sample<T, D>; 3] {
@@ -57,6 +62,7 @@ impl<T: RealField + Copy, const D: usize> Trajectory<T, D> for Unshaped<T, D> {
             Self::Sinusoid(s) => s.sample_stencil(t, h),
             Self::Line(l) => l.sample_stencil(t, h),
             Self::Exponential(x) => x.sample_stencil(t, h),
+            Self::SpinUp(x) => x.sample_stencil(t, h),
         }
     }
 }
@@ -69,6 +75,7 @@ impl<T: RealField + Copy, const D: usize> Trajectory<T, D> for Reference<T, D> {
             Self::Sinusoid(s) => s.sample(t),
             Self::Line(l) => l.sample(t),
             Self::Exponential(x) => x.sample(t),
+            Self::SpinUp(x) => x.sample(t),
             Self::Shaped(x) => x.sample(t),
         }
     }
@@ -79,6 +86,7 @@ impl<T: RealField + Copy, const D: usize> Trajectory<T, D> for Reference<T, D> {
             Self::Sinusoid(s) => s.sample_stencil(t, h),
             Self::Line(l) => l.sample_stencil(t, h),
             Self::Exponential(x) => x.sample_stencil(t, h),
+            Self::SpinUp(x) => x.sample_stencil(t, h),
             Self::Shaped(x) => x.sample_stencil(t, h),
         }
     }
@@ -133,6 +141,7 @@ pub(crate) fn build<T: RealField + Copy, const D: usize>(
         Reference::Sinusoid(s) => Unshaped::Sinusoid(s),
         Reference::Line(l) => Unshaped::Line(l),
         Reference::Exponential(x) => Unshaped::Exponential(x),
+        Reference::SpinUp(x) => Unshaped::SpinUp(x),
         Reference::SetPoint(_) | Reference::Shaped(_) => {
             return Err(err("reference.shaper", "a set point has no move to shape"))
         }
@@ -210,6 +219,21 @@ fn build_unshaped<T: RealField + Copy, const D: usize>(
                 crate::setup::c(s.time_constant_2_s),
             )
             .map_err(p)?,
+        ),
+        ReferenceSpec::SpinUp(s) => Reference::SpinUp(
+            SpinUp::new(
+                vector::<T, D>("reference.omega_rad_s", &s.omega_rad_s)?,
+                SVector::repeat(crate::setup::c(s.ramp_s)),
+            )
+            // The core names the fields `final_rate_rad_s[i]` and `ramp_s[i]`; the scenario
+            // writes `omega_rad_s[i]` and one `ramp_s`.
+            .map_err(|e| match e.field {
+                "ramp_s" => crate::setup::at("reference.ramp_s".to_string(), e),
+                _ => crate::setup::at(
+                    format!("reference.omega_rad_s[{}]", e.index.unwrap_or(0)),
+                    e,
+                ),
+            })?,
         ),
     })
 }

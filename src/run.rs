@@ -65,8 +65,12 @@ pub(crate) struct Sampled<T: RealField + Copy, const U: usize, const Y: usize, T
     pub law: Option<Output<T, U, Terms>>,
     /// The law's command, held over the period.
     pub held: SVector<T, U>,
-    /// The torque applied at t: the command plus the time input there.
+    /// The torque applied at t: the command plus the time input there (for a plant driven by
+    /// another input, the torque that realises it: `Plant::input_torque`).
     pub applied: SVector<T, U>,
+    /// The plant's input at t: the command plus the time input there (the torque itself on
+    /// every torque-driven plant; the joint accelerations of a prescribed-motion run).
+    pub input: SVector<T, U>,
     pub y: SVector<T, Y>,
     pub yr: SVector<T, Y>,
     pub e: SVector<T, Y>,
@@ -191,7 +195,14 @@ where
         if !held.iter().all(|u| u.is_finite()) {
             return Err(Stop::TorqueNotFinite);
         }
-        let applied = self.lp.applied(&held);
+        let input = self.lp.applied(&held);
+        // An evaluation that fails (M not positive definite) records NaN, which ends the run
+        // below as not finite.
+        let applied = self
+            .lp
+            .plant
+            .input_torque(&self.lp.state.q, &self.lp.state.qd, &input)
+            .unwrap_or_else(|_| SVector::repeat(crate::setup::c(f64::NAN)));
         let y = (self.output)(&self.lp.plant, &self.lp.state);
         let yr = self.reference.sample(t).position();
         let e = yr - y;
@@ -210,6 +221,7 @@ where
             law,
             held,
             applied,
+            input,
             y,
             yr,
             e,

@@ -79,6 +79,14 @@ const SHIPPED: &[&str] = &[
     "feliu_joint_pd_stick_slip",
     "feliu_joint_pid",
     "feliu_joint_pid_stick_slip",
+    // The spin-up beam under prescribed hub motion (issue 15; tests/prescribed_motion.rs).
+    "spin_up_stiffened_4",
+    "spin_up_stiffened_6",
+    "spin_up_stiffened_10",
+    "spin_up_unstiffened_2",
+    "spin_up_unstiffened_4",
+    "spin_up_unstiffened_6",
+    "spin_up_unstiffened_10",
 ];
 
 fn scenario_text(name: &str) -> String {

@@ -64,6 +64,8 @@ SOURCES = {
     "joint robots",
     "input_shaping": "Input shaping: Singer & Seering 1990 (ZV, ZVD), Singhose et al. 1994–97 "
     "(EI); issue 13's bounds",
+    "kane_ryan_banerjee": "Kane, Ryan & Banerjee 1987, Dynamics of a cantilever beam attached "
+    "to a moving base (the spin-up beam)",
 }
 
 STATUSES = ("pass", "fail", "reported", "contradicts")
@@ -488,6 +490,10 @@ MEASURES: Dict[str, Measure] = {
         _error_growth_per_second, (),
         "max ‖e‖ over the last second / over the second before (inf: diverged)",
         angles=False, through_divergence=True),
+    "max_abs_error_recorded": Measure(
+        _max_abs_error, ("t0", "t1", "open_end"),
+        "max_abs_error over what the run recorded, also when it diverged (a run that blew up "
+        "by design, compared with one that did not)", through_divergence=True),
 }
 
 

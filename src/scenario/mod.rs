@@ -270,6 +270,7 @@ pub const CONTROLLER_KINDS: &[&str] = &[
     "open_loop",
     "state_feedback",
     "joint_pd",
+    "prescribed",
 ];
 /// Reference kinds.
 pub const REFERENCE_KINDS: &[&str] = &[
@@ -280,6 +281,7 @@ pub const REFERENCE_KINDS: &[&str] = &[
     "line",
     "exponential",
     "exponential_rest_to_rest",
+    "spin_up",
 ];
 
 fn parse_plant(
@@ -334,6 +336,7 @@ fn parse_controller(value: Value, plant_kind: &str) -> Result<ControllerSection,
         "open_loop" => ControllerSpec::OpenLoop(typed(v, path)?),
         "state_feedback" => ControllerSpec::StateFeedback(typed(v, path)?),
         "joint_pd" => ControllerSpec::JointPd(typed(v, path)?),
+        "prescribed" => ControllerSpec::Prescribed(typed(v, path)?),
         other => return Err(unknown_kind(path, other, CONTROLLER_KINDS)),
     };
     Ok(ControllerSection { law, model })
@@ -359,6 +362,7 @@ fn parse_reference(value: Value, path: &str) -> Result<ReferenceSpec, ScenarioEr
         "line" => ReferenceSpec::Line(typed(v, path)?),
         "exponential" => ReferenceSpec::Exponential(typed(v, path)?),
         "exponential_rest_to_rest" => ReferenceSpec::ExponentialRestToRest(typed(v, path)?),
+        "spin_up" => ReferenceSpec::SpinUp(typed(v, path)?),
         other => return Err(unknown_kind(path, other, REFERENCE_KINDS)),
     };
     spec.set_shaper(shaper);

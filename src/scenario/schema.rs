@@ -257,7 +257,16 @@ pub enum ControllerSpec {
     /// `u = K_p (θ_d − θ) + K_d (θ̇_d − θ̇)`: a joint PD tracking the reference (two-segment
     /// and flexible arms, no gravity term).
     JointPd(JointPdSpec),
+    /// No law: the joints move along the reference (its acceleration drives them), the other
+    /// coordinates integrate freely, and `u` records the joint torque that realises the motion.
+    Prescribed(PrescribedSpec),
 }
+
+/// `prescribed`: the joints follow the scenario's `reference` (one component per joint) exactly;
+/// no fields of its own.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PrescribedSpec {}
 
 /// `joint_pd`: diagonal gains; θ_d(t) and θ̇_d(t) are the reference's (a set point or a
 /// trajectory of the joint angles).
@@ -290,6 +299,7 @@ impl ControllerSpec {
             Self::OpenLoop(_) => "open_loop",
             Self::StateFeedback(_) => "state_feedback",
             Self::JointPd(_) => "joint_pd",
+            Self::Prescribed(_) => "prescribed",
         }
     }
 }
@@ -314,6 +324,8 @@ pub enum ReferenceSpec {
     Exponential(ExponentialSpec),
     /// The two-exponential rest-to-rest curve (the exact form behind seed 004 eq. 88).
     ExponentialRestToRest(ExponentialRestToRestSpec),
+    /// The smooth spin-up of Kane, Ryan and Banerjee (1987) to a constant rate.
+    SpinUp(SpinUpSpec),
 }
 
 impl ReferenceSpec {
@@ -326,6 +338,7 @@ impl ReferenceSpec {
             Self::Line(s) => s.shaper.as_ref(),
             Self::Exponential(s) => s.shaper.as_ref(),
             Self::ExponentialRestToRest(s) => s.shaper.as_ref(),
+            Self::SpinUp(s) => s.shaper.as_ref(),
         }
     }
 
@@ -339,6 +352,7 @@ impl ReferenceSpec {
             Self::Line(s) => &mut s.shaper,
             Self::Exponential(s) => &mut s.shaper,
             Self::ExponentialRestToRest(s) => &mut s.shaper,
+            Self::SpinUp(s) => &mut s.shaper,
         };
         *slot = shaper;
         true
@@ -449,6 +463,21 @@ pub struct ExponentialRestToRestSpec {
     pub time_constant_1_s: f64,
     /// τ₂ (s), > 0 and ≠ τ₁.
     pub time_constant_2_s: f64,
+    /// An input shaper on this trajectory (`reference.shaper`, `crate::shaper`); parsed by
+    /// [`super::parse`], which takes it out of the table first.
+    #[serde(default, skip_deserializing, skip_serializing_if = "Option::is_none")]
+    pub shaper: Option<crate::shaper::ShaperSpec>,
+}
+
+/// `spin_up`: from rest at 0, `θ̇ = (Ω/T)(t − (T/2π) sin(2πt/T))` for t < T, then Ω
+/// (Kane, Ryan & Banerjee 1987; `flex_ctrl::trajectory::SpinUp`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpinUpSpec {
+    /// Ω, the final rate (rad/s), one per component.
+    pub omega_rad_s: Vec<f64>,
+    /// T, the spin-up time (s), > 0.
+    pub ramp_s: f64,
     /// An input shaper on this trajectory (`reference.shaper`, `crate::shaper`); parsed by
     /// [`super::parse`], which takes it out of the table first.
     #[serde(default, skip_deserializing, skip_serializing_if = "Option::is_none")]

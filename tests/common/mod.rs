@@ -231,12 +231,18 @@ pub fn check_energy_dissipated<P: Plant<f64, N, U>, const N: usize, const U: usi
 }
 
 /// The shipped scenarios whose closed loop runs away by design: the seed 002 inversion law
-/// (eq. 37, unstable zero dynamics) and the seed 004 rigid-model laws alone on the elastic
-/// joints (Fig. 2, 5, 9). A check over "every shipped loop" that needs a bounded run skips
-/// them and checks that they do run away (`tests/substep_convergence.rs`).
+/// (eq. 37, unstable zero dynamics), the seed 004 rigid-model laws alone on the elastic
+/// joints (Fig. 2, 5, 9), and the spin-up beam without stiffening above its first cantilever
+/// frequency (the linear model's negative rotating-frame stiffness: exponential growth is its
+/// answer, not an integration error; at 100 Hz the 3000 periods are the whole 30 s run). A
+/// check over "every shipped loop" that needs a bounded run skips them and checks that they
+/// do run away (`tests/substep_convergence.rs`).
 pub const RUN_AWAY: &[&str] = &[
     "deluca_lanari_ulivi_inversion",
     "taghirad_khosravi_rigid_computed_torque",
     "taghirad_khosravi_rigid_pid",
     "taghirad_khosravi_two_link_rigid",
+    "spin_up_unstiffened_4",
+    "spin_up_unstiffened_6",
+    "spin_up_unstiffened_10",
 ];

@@ -154,6 +154,23 @@ pub trait Plant<T: RealField + Copy, const N: usize, const U: usize> {
         self.forward_dynamics(q, qd, u)
     }
 
+    /// The joint torques the actuators exert for the input `u` at `(q, q̇)`: `u` itself for a
+    /// plant whose inputs are torques (the default). A plant whose input is something else
+    /// returns the torque that realises it — [`PrescribedJoints`](crate::prescribed::PrescribedJoints),
+    /// driven by joint accelerations, the torque `(M q̈ + h)` on its driven rows — so a recorder
+    /// reports the actuator's effort whatever the input means.
+    ///
+    /// # Errors
+    /// What the plant's own evaluation raises ([`DynamicsError`]).
+    fn input_torque(
+        &self,
+        _q: &SVector<T, N>,
+        _qd: &SVector<T, N>,
+        u: &SVector<T, U>,
+    ) -> Result<SVector<T, U>, DynamicsError> {
+        Ok(*u)
+    }
+
     /// Column `index` of the inverse mass matrix, `M(q)⁻¹ eᵢ`: how a generalized force on
     /// coordinate `index` accelerates every coordinate (an IMEX step needs it for the
     /// friction it treats implicitly). An `index ≥ N` gives the zero vector.

@@ -173,6 +173,16 @@ impl<T: RealField + Copy, P: Plant<T, N, U>, const N: usize, const U: usize> Pla
         Ok(self.constrained(q, qd, u, &SVector::zeros())?.acceleration)
     }
 
+    /// The joint torques that realise the joint accelerations `u`.
+    fn input_torque(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        u: &SVector<T, U>,
+    ) -> Result<SVector<T, U>, DynamicsError> {
+        Ok(self.constrained(q, qd, u, &SVector::zeros())?.torque)
+    }
+
     fn forward_dynamics_with_extra(
         &self,
         q: &SVector<T, N>,

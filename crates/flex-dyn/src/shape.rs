@@ -166,6 +166,19 @@ where
     fn motor_direction(&self, q: &SVector<T, N>, link: usize) -> Option<T> {
         self.plant().motor_direction(q, link)
     }
+
+    fn tip_motion(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        qdd: &SVector<T, N>,
+    ) -> Option<TipMotion<T>> {
+        self.plant().tip_motion(q, qd, qdd)
+    }
+
+    fn gravity_acceleration(&self) -> Vector2<T> {
+        self.plant().gravity_acceleration()
+    }
 }
 
 /// The two rigid segments of ℓ/2 each: the first along θ, the second along θ + δ from the

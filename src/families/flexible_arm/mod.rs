@@ -4,6 +4,7 @@
 
 mod estimated;
 mod laws;
+mod prescribed;
 
 use super::Visit;
 use crate::scenario::merge::Merge;
@@ -69,9 +70,9 @@ pub enum StiffeningSpec {
 
 /// The mode counts `plant.modes_per_link` accepts. Every count is one more monomorphization
 /// of the whole open loop for each scalar (f64, f32, dual numbers) and front end, so the counts
-/// other than 2 are built where the convergence study and the peer comparison need them — the
-/// one-link arm, `controller.kind = "open_loop"` — and the laws keep the papers' 2 modes
-/// (`docs/models/modes_per_link.md`).
+/// other than 2 are built where the convergence study, the spin-up beam and the peer
+/// comparison need them — the one-link arm, `controller.kind = "open_loop"` or
+/// `"prescribed"` — and the laws keep the papers' 2 modes (`docs/models/modes_per_link.md`).
 pub const MODES_PER_LINK: core::ops::RangeInclusive<usize> = 1..=6;
 
 /// One flexible link and its hub (fields of `flex_dyn::models::flexible_link::LinkParams`).
@@ -572,6 +573,9 @@ pub(super) fn build<T: RealField + Copy, V: Visit<T>>(
         }
         Some(other) => return Err(model_of_another_kind(s, other)),
     };
+    if let ControllerSpec::Prescribed(_) = &s.controller.law {
+        return prescribed::build(s, setup, &plant, v);
+    }
     let model = model.as_ref().unwrap_or(&plant);
     if plant.modes_per_link != 2 || model.modes_per_link != 2 {
         return other_mode_count(s, setup, &plant, model, v);
