@@ -55,6 +55,7 @@ FELIU = "feliu_nested_loops"
 DS_EST = "deluca_siciliano_eq8_estimated"
 CCY_EST = "cheong_chung_youm_regulation_estimated"
 LQR = "shaping_feliu_lqr"
+SPIN = "spin_up_stiffened_4"
 
 # The links of the `de_luca_siciliano` and `feliu_light_arm` presets, written out.
 DS_LINK = {"length_m": 0.5, "density_kg_m": 1.0, "mass_kg": 0.5, "com_m": 0.25,
@@ -181,6 +182,17 @@ CASES: Dict[str, Dict[str, Tuple[str, Mutation]]] = {
         "plant.modes_per_link": (FELIU, set_(("plant", "modes_per_link"), 7)),
         "plant.stiffening": (FELIU, set_(("plant", "stiffening"), "gyroscopic")),
     },
+    "prescribed motion and the spin-up reference": {
+        "initial_state.q[0]": (SPIN, set_(("initial_state",), {"q": [0.1] + [0.0] * 5})),
+        "initial_state.qd[0]": (SPIN, set_(("initial_state",), {"qd": [1.0] + [0.0] * 5})),
+        "disturbance": (SPIN, set_(("disturbance",),
+                                   {"signals": [{"kind": "constant", "value": 1.0}]})),
+        "actuator": (SPIN, set_(("actuator",), {"torque_limit_nm": [10.0]})),
+        "plant.joint_friction[0].model": (
+            SPIN, set_(("plant", "joint_friction"), [{"model": "stick_slip", "coulomb_nm": 0.1}])),
+        "reference.omega_rad_s[0]": (SPIN, set_(("reference", "omega_rad_s"), [math.inf])),
+        "reference.ramp_s": (SPIN, set_(("reference", "ramp_s"), 0.0)),
+    },
     "estimator": {
         "estimator.sensors[0].joint": (DS_EST, set_(("estimator", "sensors", 0, "joint"), 2)),
         "estimator.sensors[2].x_m": (DS_EST, set_(("estimator", "sensors", 2, "x_m"), 0.9)),
@@ -192,6 +204,11 @@ CASES: Dict[str, Dict[str, Tuple[str, Mutation]]] = {
             DS_EST, set_(("estimator", "sensors", 2, "noise_std"), 0.0)),
         "estimator.process_accel_std": (DS_EST, set_(("estimator", "process_accel_std"), -1.0)),
         "estimator.at": (DS_EST, set_(("estimator", "at"), "nowhere")),
+        "estimator.sensors[1].axis": (DS_EST, set_(
+            ("estimator", "sensors", 1),
+            {"kind": "accelerometer", "axis": "up", "noise_std": 0.01})),
+        "estimator.sensors[1].kind": (DS_EST, set_(
+            ("estimator", "sensors", 1), {"kind": "gyroscope", "noise_std": 0.01})),
         "estimator.sensors": (CCY_EST, set_(("estimator", "sensors"), [
             {"kind": "tachometer", "joint": 0, "noise_std": 1e-3},
             {"kind": "tachometer", "joint": 1, "noise_std": 1e-3},
