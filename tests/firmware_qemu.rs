@@ -9,15 +9,17 @@
 //!   `examples/firmware`): the same no_std cores, the same `libm` maths, IEEE f32 on both sides;
 //! - within 1e-6 (absolute, every coordinate and rate) of the std build's f32 loop of the
 //!   shipped scenario (`flexarm::experiment::by_name_f32`, the loop `simulate` records, built
-//!   by the `flexible_arm` family). Not bit for bit: the std build's `sin`/`cos`/`sinh`/`cosh`
-//!   come from the host C library instead of the `libm` crate. Both are within an ulp of the
-//!   true value but round differently now and then; those 1-ulp seeds in the gravity,
-//!   kinematics and modal terms are carried through 6000 steps by the dynamics. (The
-//!   firmware's own loop, built on the std cores, is bit-identical to `by_name_f32`: the maths
-//!   library is the whole difference.) Measured: at most 6.6e-8 (a joint rate); θ₁ 0 ulp,
-//!   θ₂ ≈ 1.8e-5 by 91 ulp (1.7e-10); the rates near rest, ~1e-7 … 1e-4, by up to 10⁶ ulp;
+//!   by the `flexible_arm` family). Not bit for bit, for two reasons. The firmware's law runs
+//!   on the feedforward g_θ(θ_des, δ_des) its build.rs designed on the f64 model and rounded
+//!   to f32 (`DeLucaSicilianoRuntime`: no model work on the device), where the std f32 loop
+//!   computes it on its f32 model. And the std build's `sin`/`cos`/`sinh`/`cosh` come from the
+//!   host C library instead of the `libm` crate: both are within an ulp of the true value but
+//!   round differently now and then; those 1-ulp seeds in the gravity, kinematics and modal
+//!   terms are carried through 6000 steps by the dynamics. Measured: at most 8.4e-8 (a modal
+//!   rate); θ₁ 1 ulp, θ₂ ≈ 1.8e-5 by 2078 ulp (3.8e-9); the rates near rest, ~1e-7 … 1e-4, by
+//!   up to 1.5·10⁶ ulp;
 //! - within 1e-5 of `flexarm::simulate` (f64) at its last sample, t = duration: the f32
-//!   round-off of the whole run. Measured: at most 6.0e-7 (a joint rate).
+//!   round-off of the whole run. Measured: at most 5.4e-7 (a joint rate).
 //!
 //! Needs `qemu-system-arm` (Debian package `qemu-system-arm`; `scripts/test.sh` installs it):
 //! without it the test fails, it never skips.
@@ -321,9 +323,23 @@ fn firmware_on_emulated_cortex_m4_matches_the_host_f32_run() {
         "calibration: {calibration} instructions measured for {expected}"
     );
     println!(
-        "instructions: set-up (modal analysis, f32) {:.0}, per closed-loop step {:.0}",
+        "instructions: set-up {:.0} (the simulated arm's modal analysis, f32, {:.0}; the law \
+         from its constants {:.0}), per closed-loop step {:.0}",
         number("setup_ticks") as f64 * per_tick,
+        number("plant_setup_ticks") as f64 * per_tick,
+        number("law_setup_ticks") as f64 * per_tick,
         number("loop_ticks") as f64 * per_tick / number("loop_steps") as f64
+    );
+    assert_law_set_up_runs_no_model_work(number("law_setup_ticks") as f64 * per_tick);
+}
+
+/// The law's set-up on the device is validation of its build-time numbers only: no modal
+/// analysis (millions of instructions), no eq. 9 solve and gravity evaluation (≈ 1 500, what
+/// `DeLucaSiciliano::new` cost on the device before the design moved to build.rs).
+fn assert_law_set_up_runs_no_model_work(instructions: f64) {
+    assert!(
+        instructions <= 400.0,
+        "the law's set-up took {instructions} instructions on the device"
     );
 }
 
@@ -415,8 +431,12 @@ fn observer_firmware_on_emulated_cortex_m4_matches_the_host_f32_run() {
         "from 2 s max |θ − θ_des| = {joint:e} rad"
     );
     assert!(modal < 1e-3, "from 4 s max |δ − δ_des| = {modal:e} m");
-    // The linear observer's δ estimate: within 1e-3 m from 1 s on; not yet at 0.5 s (the
-    // swing starts 45° from the set point it was linearized at, docs/linear-analysis.md).
+    // The linear observer's δ estimate: within 1e-3 m from 1 s on; not yet at 0.5 s. Inherent
+    // to the linear predictor form, not to f32 or the start estimate (docs/performance.md,
+    // "Firmware with an observer"): the swing starts 45° from the set point the model was
+    // linearized at, where its gravity is wrong; the f64 host run's linear observer misses
+    // 0.5 s by the same 3.7e-3 m, and only the model-based predictor (≈ 7 600 instructions a
+    // period here, over the 3 000 target, and the model on the device) meets it.
     let from_1_s = printed_f32(&stdout, "estimate_error_from_1s_m");
     let from_half_s = printed_f32(&stdout, "estimate_error_from_0.5s_m");
     assert!(
@@ -442,14 +462,21 @@ fn observer_firmware_on_emulated_cortex_m4_matches_the_host_f32_run() {
     );
     let elf_bytes = std::fs::read(&elf).expect("read the ELF");
     let text = elf32_section_size(&elf_bytes, ".text").expect("a .text section");
+    let setup = |k: &str| number(k) as f64 * per_tick;
     println!(
         "instructions per control period: observer {observer:.0}, law {law:.0} (together \
-         {:.0}), simulated plant (one RK4 step) {plant:.0}, whole period {:.0}; set-up {:.0}; \
+         {:.0}), simulated plant (one RK4 step) {plant:.0}, whole period {:.0}; set-up {:.0} \
+         (simulated arm and sensors {:.0}, law {:.0}, first reading {:.0}, observer {:.0}); \
          .text {text} B",
         observer + law,
         per_period("loop_ticks"),
-        number("setup_ticks") as f64 * per_tick,
+        setup("setup_ticks"),
+        setup("plant_setup_ticks"),
+        setup("law_setup_ticks"),
+        setup("first_reading_ticks"),
+        setup("observer_setup_ticks"),
     );
+    assert_law_set_up_runs_no_model_work(setup("law_setup_ticks"));
     // Issue 14's target for the two-link arm in f32.
     assert!(
         observer + law <= 3000.0,

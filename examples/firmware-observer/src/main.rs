@@ -181,6 +181,24 @@ fn run(out: &mut dyn Write, timed: bool) -> Result<(), core::fmt::Error> {
         }
     };
     let [t0, t1, t2, t3, t4] = setup_ticks;
+    // `--features model-predictor`: tests/observer.rs' model-based predictor instead (the same
+    // gain, the prediction one RK4 step of the simulated arm's model), for the comparison in
+    // docs/performance.md only: it puts the arm model on the device, which this firmware's
+    // observer does not.
+    #[cfg(feature = "model-predictor")]
+    let kalman = match flex_ctrl::observer::ModelPredictor::new(
+        lp.plant.clone(),
+        kalman,
+        CONTROL_PERIOD_S,
+        1,
+        flex_dyn::Method::Rk4,
+    ) {
+        Ok(k) => k,
+        Err(e) => {
+            writeln!(out, "status bad-parameters {e}")?;
+            return Err(core::fmt::Error);
+        }
+    };
     let t5 = timer::now();
     let q_des = SVector::<f32, 6>::from(Q_DES);
     let mut reading = sensors.initial_state(SEED);
