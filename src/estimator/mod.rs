@@ -353,8 +353,60 @@ struct Design {
     u_op: DVector<f64>,
     y_op: DVector<f64>,
     rest: DMatrix<f64>,
-    /// The readings of the arm held still at q* (`rest`'s reference).
-    y_rest: DVector<f64>,
+}
+
+/// The start estimate when some readings are not linear in the state: the state at rest
+/// whose readings, the arm held still (q̇ = 0, q̈ = 0), explain the first reading `y0`, by
+/// Gauss–Newton from q* with the steps of `ObserverDesign::rest_estimator` (the
+/// pseudo-inverse of the coordinate columns, its tolerance: least squares over the readings,
+/// the smallest step along the directions they do not fix). One linearized step is not
+/// enough: an accelerometer at rest reads gravity on axes turned by the tip's angle, and the
+/// shipped runs start 45° from the design pose, where the linear map is 10 % off and the
+/// pseudo-inverse spreads the misfit over the modal coordinates (measured: a start δ error of
+/// 0.16 m that the model predictor does not recover from).
+fn rest_start<PD, const N: usize, const U: usize>(
+    d: &Design,
+    nonlinear: &Nonlinear<'_, PD, N>,
+    y0: &DVector<f64>,
+    from: DVector<f64>,
+) -> Result<DVector<f64>, ScenarioError>
+where
+    PD: LinkShapes<dual::D, N> + Plant<dual::D, N, U>,
+{
+    let n = d.x_op.len();
+    let coords = n / 2;
+    let c_q = d.c.columns(0, coords).into_owned();
+    let tolerance = 1e-12 * d.c.amax().max(f64::MIN_POSITIVE);
+    let mut q = from;
+    for _ in 0..50 {
+        let x: Vec<f64> = q
+            .iter()
+            .copied()
+            .chain(core::iter::repeat(0.0).take(coords))
+            .collect();
+        let (h, jac) =
+            nonlinear_rows::<PD, N, U>(nonlinear.plant, &nonlinear.channels, &x, &[], true);
+        // Linear readings: y* + C_q (q − q*); the others their own value and row.
+        let mut y_model = &d.y_op + &c_q * (&q - d.x_op.rows(0, coords));
+        let mut rows = c_q.clone();
+        for (r, &k) in nonlinear.index.iter().enumerate() {
+            y_model[k] = h[r];
+            for j in 0..coords {
+                rows[(k, j)] = jac[(r, j)];
+            }
+        }
+        let step = rows
+            .pseudo_inverse(tolerance)
+            .map_err(|e| err("estimator", format!("the start-up estimator: {e}")))?
+            * (y0 - y_model);
+        q += &step;
+        if step.amax() <= 1e-14 * (1.0 + q.amax()) {
+            break;
+        }
+    }
+    let mut x0 = DVector::zeros(n);
+    x0.rows_mut(0, coords).copy_from(&q);
+    Ok(x0)
 }
 
 /// The channels of the readings that are not linear in the state, in dual numbers on the
@@ -420,8 +472,7 @@ where
     let op = &m.operating_point;
     let x_star: Vec<f64> = op.q.iter().chain(&op.qd).copied().collect();
     let u_star = op.u.clone();
-    let (mut h_star, mut h_rest) = (Vec::new(), Vec::new());
-    let mut rest_rows = DMatrix::zeros(0, 0);
+    let mut h_star = Vec::new();
     if !nonlinear.index.is_empty() {
         let at_op = nonlinear_rows::<PD, N, U>(
             nonlinear.plant,
@@ -429,13 +480,6 @@ where
             &x_star,
             &u_star,
             false,
-        );
-        let held = nonlinear_rows::<PD, N, U>(
-            nonlinear.plant,
-            &nonlinear.channels,
-            &x_star,
-            &u_star,
-            true,
         );
         for (r, &k) in nonlinear.index.iter().enumerate() {
             for j in 0..n {
@@ -445,7 +489,7 @@ where
                 m.d[(k, j)] = at_op.1[(r, n + j)];
             }
         }
-        (h_star, h_rest, rest_rows) = (at_op.0, held.0, held.1);
+        h_star = at_op.0;
     }
     m.output_names = spec.sensors.iter().map(ReadingSpec::name).collect();
     // Over one period an acceleration a moves q by a h²/2 and q̇ by a h.
@@ -467,32 +511,11 @@ where
     for (r, &k) in nonlinear.index.iter().enumerate() {
         y_op[k] = h_star[r];
     }
-    let (rest, y_rest) = if nonlinear.index.is_empty() {
-        let rest = d
-            .rest_estimator()
-            .map_err(|e| err("estimator", e.to_string()))?;
-        (rest, y_op.clone())
-    } else {
-        // The rest estimator of `ObserverDesign::rest_estimator` (the pseudo-inverse of the
-        // coordinate columns, its tolerance), on the readings of the arm held still: a
-        // nonlinear reading's row there is its own (an accelerometer at rest reads gravity
-        // alone), not the moving arm's (which differentiates q̈ through the dynamics).
-        let coords = n / 2;
-        let mut cq = d.c.columns(0, coords).into_owned();
-        let mut y_rest = y_op.clone();
-        for (r, &k) in nonlinear.index.iter().enumerate() {
-            for j in 0..coords {
-                cq[(k, j)] = rest_rows[(r, j)];
-            }
-            y_rest[k] = h_rest[r];
-        }
-        let pinv = cq
-            .pseudo_inverse(1e-12 * d.c.amax().max(f64::MIN_POSITIVE))
-            .map_err(|e| err("estimator", format!("the start-up estimator: {e}")))?;
-        let mut rest = DMatrix::zeros(n, p);
-        rest.view_mut((0, 0), (coords, p)).copy_from(&pinv);
-        (rest, y_rest)
-    };
+    // The start estimate of readings that are all linear in the state; with nonlinear ones,
+    // `rest_start` solves the held-still reading model itself.
+    let rest = d
+        .rest_estimator()
+        .map_err(|e| err("estimator", e.to_string()))?;
     Ok(Design {
         a: d.a,
         b: d.b,
@@ -503,7 +526,6 @@ where
         u_op: d.u_op,
         y_op,
         rest,
-        y_rest,
     })
 }
 
@@ -614,8 +636,35 @@ where
         &parts.arm,
         &parts.start,
     );
-    let dy = DVector::from_fn(p, |k, _| crate::run::f64_of(y0[k]) - d.y_rest[k]);
-    let x0 = &d.x_op + &d.rest * dy;
+    let x0 = if nonlinear.index.is_empty() {
+        let dy = DVector::from_fn(p, |k, _| crate::run::f64_of(y0[k]) - d.y_op[k]);
+        &d.x_op + &d.rest * dy
+    } else {
+        let y0 = DVector::from_fn(p, |k, _| crate::run::f64_of(y0[k]));
+        let coords = d.x_op.len() / 2;
+        let first = rest_start::<SD, N, U>(&d, &nonlinear, &y0, d.x_op.rows(0, coords).into())?;
+        // What the readings leave free (the modal coordinates, when no gauge reads them) is
+        // taken from the static equilibrium at the pose they give, not from q* (an arm at
+        // rest hangs in its static deflection; q*'s is the design pose's, 0.16 m off in the
+        // modal coordinate at the shipped runs' start), then the readings solved again from
+        // there.
+        let plain = Scenario {
+            estimator: None,
+            sensors: None,
+            ..s.clone()
+        };
+        // The flexible arm's pose: its joint angles, the first coordinates.
+        let pose: Vec<f64> = first.iter().take(parts.joints).copied().collect();
+        match linear::linearize(&plain, &At::Pose(pose), Some(&[]), false) {
+            Ok(m) => rest_start::<SD, N, U>(
+                &d,
+                &nonlinear,
+                &y0,
+                DVector::from_column_slice(&m.operating_point.q),
+            )?,
+            Err(_) => first,
+        }
+    };
     let gains = ObserverGains::<T, X, U, MAX_READINGS> {
         a: padded(&d.a),
         b: padded(&d.b),
