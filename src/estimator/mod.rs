@@ -382,7 +382,7 @@ where
         let x: Vec<f64> = q
             .iter()
             .copied()
-            .chain(core::iter::repeat(0.0).take(coords))
+            .chain(std::iter::repeat_n(0.0, coords))
             .collect();
         let (h, jac) =
             nonlinear_rows::<PD, N, U>(nonlinear.plant, &nonlinear.channels, &x, &[], true);
