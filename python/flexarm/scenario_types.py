@@ -624,12 +624,14 @@ class SensorsDict(TypedDict, total=False):
 
 
 class _ReadingRequired(TypedDict):
-    kind: Literal["encoder", "tachometer", "strain_gauge"]
+    kind: Literal["encoder", "tachometer", "strain_gauge", "accelerometer", "camera"]
 
 
 class ReadingDict(_ReadingRequired, total=False):
-    """One reading of ``estimator.sensors`` (joints and links 0-based)."""
+    """One reading of ``estimator.sensors`` (joints and links 0-based; ``axis``: an
+    accelerometer's ``"tangential"`` or ``"normal"``, a camera's ``"x"`` or ``"y"``)."""
 
+    axis: str
     joint: int
     counts_per_rev: int
     link: int

@@ -5,14 +5,18 @@
 //! the plant, the plant linearized at `estimator.at` and held at the control period
 //! (`crate::linear`), the readings' output map C from the channels themselves (encoders and
 //! tachometers read a coordinate or a rate, a strain gauge the row `c ∂κ/∂q`, all linear in the
-//! state), the steady-state Kalman gain of that model (`crate::linear::observer::kalman`:
-//! process noise an unknown generalized acceleration of σ = `process_accel_std` on every
-//! coordinate, measurement noise each channel's own — noise σ² plus an encoder's quantum²/12),
-//! and the start estimate from the first reading at rest (`ObserverDesign::rest_estimator`).
-//! A sensor list that leaves a mode unobservable is refused here, naming the mode.
+//! state; a camera's tip and an accelerometer's specific force are not, and their rows of C
+//! and D — the accelerometer reads the torque through q̈ — are their exact dual-number
+//! linearization at the operating point, `nonlinear_rows`), the steady-state Kalman gain of
+//! that model (`crate::linear::observer::kalman`: process noise an unknown generalized
+//! acceleration of σ = `process_accel_std` on every coordinate, measurement noise each
+//! channel's own — noise σ² plus an encoder's quantum²/12), and the start estimate from the
+//! first reading at rest (`ObserverDesign::rest_estimator`; with nonlinear readings
+//! `rest_start`). A sensor list that leaves a mode unobservable is refused here, naming the
+//! mode.
 //!
-//! Run: [`law::Measured`] reads the sensors, `flex_ctrl::observer::Estimated` runs the law
-//! unchanged on the estimate.
+//! Run: [`law::Measured`] runs the law on the estimate, reads the sensors with the command
+//! applied and updates the observer (docs/estimation.md#tip-accelerometer-and-camera).
 
 pub mod law;
 
@@ -278,7 +282,7 @@ fn is_linear<T: RealField + Copy, const N: usize>(ch: &Channel<T, N>) -> bool {
 
 /// Which coordinate or rate the reading is, or its row on q: the output map's row (2N wide).
 /// Zero for the readings that are not linear in the state (their rows come from
-/// [`nonlinear_rows`]).
+/// `nonlinear_rows`).
 fn output_row<const N: usize>(ch: &Channel<f64, N>) -> DVector<f64> {
     let mut row = DVector::zeros(2 * N);
     match &ch.quantity {
