@@ -112,14 +112,18 @@ ONE_PER_SOURCE = [
     ("shaping_feliu_zvd", "residual_vibration"),                         # ratio, le 5 %
     ("shaping_two_segment_zvd_low", "residual_vibration"),               # ratio, le 15 %
     ("shaping_deluca_siciliano_zv", "move_time"),                        # abs, theory
+    ("spin_up_stiffened_6", "peak_tip_deflection"),                      # le, closed form
+    ("spin_up_unstiffened_4", "divergence_rate"),                        # between, diverged
+    ("spin_up_unstiffened_4", "unstiffened_vs_stiffened_peak"),          # ratio, ge, diverged
 ]
 
 
 def test_the_rows_cover_the_five_sources() -> None:
     sources = {v.checks_for(flexarm.load_scenario(REPO / "scenarios" / f"{n}.toml"), n)[0]
                for n, _ in ONE_PER_SOURCE}
-    # The five papers, and input-shaping theory (issue 13's shaped moves).
-    assert sources == set(v.SOURCES) and len(v.SOURCES) == 6
+    # The five papers, input-shaping theory (issue 13's shaped moves) and the spin-up beam
+    # (issue 15).
+    assert sources == set(v.SOURCES) and len(v.SOURCES) == 7
 
 
 @pytest.mark.parametrize("name, cid", ONE_PER_SOURCE, ids=[f"{n}:{c}" for n, c in ONE_PER_SOURCE])
