@@ -6,8 +6,9 @@
 # mid-motion reading of the law_update bench). With CG_KEEP=dir, keeps each profile as
 # dir/<experiment>.cg for callgrind_annotate.
 #
-#   scripts/law_instructions.sh --spread [experiment ...]   (default: the shaped and LQR moves
-#   of issue 13, and `delay_line`, flex_ctrl::shaping's DiscreteShaper alone)
+#   scripts/law_instructions.sh --spread [experiment ...]   (default: issue 13's moves of the
+#   three arms, unshaped, ZV, ZVD, EI, two-mode EI and LQR, and `delay_line`,
+#   flex_ctrl::shaping's DiscreteShaper alone)
 # Prints one JSON line per law: min/max/mean instructions per update over 100 states of its
 # own run, 37 periods apart (10 updates each; the delay line: 100 groups of 10 random samples),
 # and the spread (max − min) / mean: 0 when the count does not depend on the state.
@@ -18,8 +19,13 @@ bin=target/release/examples/law_instructions
 if [ "${1:-}" = "--spread" ]; then
   shift
   if [ $# -eq 0 ]; then
-    set -- shaping_feliu_zvd shaping_two_segment_zvd shaping_deluca_siciliano_zvd \
-      shaping_deluca_siciliano_ei_two_mode shaping_feliu_lqr shaping_two_segment_lqr \
+    # Each arm unshaped, ZV, ZVD, EI (and the two-link arm's two-mode EI), each arm's LQR.
+    for arm in feliu two_segment deluca_siciliano; do
+      for shaper in unshaped zv zvd ei; do
+        set -- "$@" "shaping_${arm}_${shaper}"
+      done
+    done
+    set -- "$@" shaping_deluca_siciliano_ei_two_mode shaping_feliu_lqr shaping_two_segment_lqr \
       shaping_deluca_siciliano_lqr delay_line
   fi
   groups=100

@@ -615,3 +615,94 @@ fn apply_does_the_same_work_every_sample() {
         assert_eq!(r.reference().0.get() - before, 9);
     }
 }
+
+/// The two-exponential reference as it was evaluated before it was made branch-free: rest at
+/// its start value before `t₀`, the curve after.
+fn exponential_piecewise(
+    r: &flex_ctrl::trajectory::ExponentialReference<f64, 2>,
+    t: f64,
+) -> Sample<f64, 2> {
+    let s = if t < r.start_time_s() {
+        0.0
+    } else {
+        t - r.start_time_s()
+    };
+    let mut d = [SVector::<f64, 2>::zeros(); 6];
+    d[0] = *r.final_value();
+    for (w, &tau) in r.weights().iter().zip(r.time_constants_s().iter()) {
+        let rate = -1.0 / tau;
+        // The exp the library uses (nalgebra's, libm in no_std), not std's.
+        let mut term = *w * nalgebra::ComplexField::exp(rate * s);
+        for x in d.iter_mut() {
+            *x += term;
+            term *= rate;
+        }
+    }
+    if t < r.start_time_s() {
+        return Sample::at_rest(d[0]);
+    }
+    Sample { derivatives: d }
+}
+
+/// The branch-free evaluations (selection by index, no jump: what makes a shaped reference's
+/// work independent of where its delayed copies fall) give the piecewise definitions' results
+/// bit for bit, at the pieces' boundaries and far outside them; the shipped hashes depend on it.
+#[test]
+fn branch_free_references_are_bitwise_the_piecewise_ones() {
+    use flex_ctrl::trajectory::{ExponentialReference, StraightLine};
+    let exp = [
+        ExponentialReference::<f64, 2>::taghirad_khosravi_two_link(),
+        ExponentialReference::rest_to_rest(
+            0.4,
+            nalgebra::Vector2::new(-0.0, 0.3),
+            nalgebra::Vector2::new(1.0, -0.2),
+            0.2,
+            0.7,
+        )
+        .unwrap(),
+    ];
+    let bits = |s: &Sample<f64, 2>| -> Vec<u64> {
+        s.derivatives
+            .iter()
+            .flat_map(|d| d.iter().map(|x| x.to_bits()))
+            .collect()
+    };
+    for r in &exp {
+        let t0 = r.start_time_s();
+        let edges = [
+            t0,
+            t0.next_down(),
+            t0.next_up(),
+            -1e300,
+            -f64::INFINITY,
+            50.0,
+        ];
+        let grid = (0..=300).map(|k| t0 - 1.0 + 0.01 * f64::from(k));
+        for t in edges.into_iter().chain(grid) {
+            assert_eq!(
+                bits(&r.sample(t)),
+                bits(&exponential_piecewise(r, t)),
+                "t = {t}"
+            );
+        }
+        assert!(r.sample(f64::NAN).position().iter().all(|x| x.is_nan()));
+    }
+    // The line's time law is the branch-free quintic: at rest at both ends exactly.
+    let line = StraightLine::<f64, 2>::new(
+        0.5,
+        1.5,
+        nalgebra::Vector2::new(0.1, -0.2),
+        nalgebra::Vector2::new(0.4, 0.6),
+    )
+    .unwrap();
+    for (t, p) in [
+        (0.5f64.next_down(), line.start_point_m()),
+        (1.5f64.next_up(), &line.end_point_m()),
+    ] {
+        let s = line.sample(t);
+        assert_eq!(s.position(), *p, "t = {t}");
+        assert!(s.derivatives[1..]
+            .iter()
+            .all(|d| d.iter().all(|x| x.to_bits() == 0)));
+    }
+}

@@ -120,13 +120,15 @@ impl<T: RealField + Copy, const D: usize> ExponentialReference<T, D> {
 }
 
 impl<T: RealField + Copy, const D: usize> Trajectory<T, D> for ExponentialReference<T, D> {
+    /// Branch-free like [`Polynomial`](super::Polynomial)'s: before `t₀` the curve is evaluated
+    /// at `t₀` and its derivatives are replaced by zero by index, so every `t` takes the same
+    /// path (the two `exp` calls are the platform's `exp`, whose cost may vary slightly with
+    /// the argument).
     fn sample(&self, t_s: T) -> Sample<T, D> {
-        let before_start = t_s < self.start_time_s;
-        let s = if before_start {
-            T::zero()
-        } else {
-            t_s - self.start_time_s
-        };
+        // Before t₀ the curve at t₀: the local time and the derivatives chosen by an index, a
+        // load rather than a jump (see `Polynomial::sample`).
+        let before_start = usize::from(t_s < self.start_time_s);
+        let s = [t_s - self.start_time_s, T::zero()][before_start];
         let mut derivatives = [SVector::zeros(); MAX_DERIVATIVE_ORDER + 1];
         derivatives[0] = self.final_value;
         for (weight, &tau) in self.weights.iter().zip(self.time_constants_s.iter()) {
@@ -137,8 +139,9 @@ impl<T: RealField + Copy, const D: usize> Trajectory<T, D> for ExponentialRefere
                 term *= rate;
             }
         }
-        if before_start {
-            return Sample::at_rest(derivatives[0]);
+        // At rest before t₀: the position at t₀, every derivative +0.
+        for d in derivatives.iter_mut().skip(1) {
+            *d = [*d, SVector::zeros()][before_start];
         }
         Sample { derivatives }
     }

@@ -232,16 +232,16 @@ impl<T: RealField + Copy, const D: usize> Polynomial<T, D> {
 }
 
 impl<T: RealField + Copy, const D: usize> Trajectory<T, D> for Polynomial<T, D> {
+    /// Branch-free: the polynomial is evaluated at every `t` and the resting values are chosen
+    /// outside the interval by an index computed from the comparisons, so a call costs the
+    /// same before, during and after the motion — a
+    /// [`ShapedTrajectory`](crate::shaping::ShapedTrajectory) samples its delayed copies in
+    /// different segments at once. Every result is bit for bit what evaluating only the chosen
+    /// piece gives (the pieces are selected, never blended).
     fn sample(&self, t_s: T) -> Sample<T, D> {
-        if t_s < self.start_time_s {
-            return Sample::at_rest(self.coefficients[0]);
-        }
-        if t_s > self.end_time_s {
-            return Sample::at_rest(self.end_position);
-        }
         let s = t_s - self.start_time_s;
         let a = &self.coefficients;
-        let derivatives = core::array::from_fn(|k| {
+        let on_interval: [SVector<T, D>; MAX_DERIVATIVE_ORDER + 1] = core::array::from_fn(|k| {
             // Horner on the k-th derivative: Σ_{j≥k} j!/(j−k)! a_j s^{j−k}.
             let mut acc = a[MAX_DERIVATIVE_ORDER] * constant::<T>(FALLING_FACTORIAL[k][5]);
             for j in (k..MAX_DERIVATIVE_ORDER).rev() {
@@ -249,6 +249,141 @@ impl<T: RealField + Copy, const D: usize> Trajectory<T, D> for Polynomial<T, D> 
             }
             acc
         });
+        // The piece by index — 0 on the interval, 1 before it, 2 after it (3, both, cannot
+        // happen: t₀ < t_f) — and the values read from arrays at that index: a load, not a
+        // jump. (Selects between floating-point values are lowered to jumps on x86-64, with
+        // the polynomial moved inside them.) A NaN time compares false both ways and keeps
+        // the (NaN) polynomial, as the trait asks.
+        let before = usize::from(t_s < self.start_time_s);
+        let after = usize::from(t_s > self.end_time_s);
+        let positions = [on_interval[0], a[0], self.end_position, a[0]];
+        let resting = before | after;
+        let derivatives = core::array::from_fn(|k| {
+            if k == 0 {
+                positions[before | after << 1]
+            } else {
+                [on_interval[k], SVector::zeros()][resting]
+            }
+        });
         Sample { derivatives }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)] // in tests a failed unwrap is the failure report
+mod tests {
+    use super::*;
+    use nalgebra::Vector2;
+
+    /// The piecewise evaluation the branch-free `sample` replaced: rest before, polynomial on
+    /// the interval, rest after.
+    fn piecewise<T: RealField + Copy, const D: usize>(p: &Polynomial<T, D>, t: T) -> Sample<T, D> {
+        if t < p.start_time_s {
+            return Sample::at_rest(p.coefficients[0]);
+        }
+        if t > p.end_time_s {
+            return Sample::at_rest(p.end_position);
+        }
+        let s = t - p.start_time_s;
+        Sample {
+            derivatives: core::array::from_fn(|k| {
+                let mut acc = p.coefficients[5] * constant::<T>(FALLING_FACTORIAL[k][5]);
+                for j in (k..5).rev() {
+                    acc = acc * s + p.coefficients[j] * constant::<T>(FALLING_FACTORIAL[k][j]);
+                }
+                acc
+            }),
+        }
+    }
+
+    fn bits_equal<const D: usize>(a: &Sample<f64, D>, b: &Sample<f64, D>) -> bool {
+        a.derivatives
+            .iter()
+            .zip(b.derivatives.iter())
+            .all(|(x, y)| {
+                x.iter()
+                    .zip(y.iter())
+                    .all(|(u, v)| u.to_bits() == v.to_bits())
+            })
+    }
+
+    #[test]
+    fn branch_free_sample_is_bitwise_the_piecewise_one() {
+        let start = Endpoint {
+            position: Vector2::new(-0.3, 1.0),
+            velocity: Vector2::new(0.2, -0.5),
+            acceleration: Vector2::new(1.5, 0.0),
+        };
+        let end = Endpoint {
+            position: Vector2::new(0.7, -2.0),
+            velocity: Vector2::new(-0.1, 0.4),
+            acceleration: Vector2::new(0.0, -3.0),
+        };
+        let polys = [
+            Polynomial::<f64, 2>::quintic(0.25, 1.1, &start, &end).unwrap(),
+            Polynomial::quintic_rest_to_rest(
+                0.0,
+                0.5,
+                Vector2::new(0.0, -0.0),
+                Vector2::new(0.2, 1.0),
+            )
+            .unwrap(),
+            Polynomial::cubic(
+                -1.0,
+                2.0,
+                start.position,
+                start.velocity,
+                end.position,
+                end.velocity,
+            )
+            .unwrap(),
+        ];
+        for p in &polys {
+            let (t0, t1) = (p.start_time_s(), p.end_time_s());
+            let edges = [
+                t0,
+                t1,
+                t0.next_down(),
+                t1.next_up(),
+                -1e300,
+                1e300,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+            ];
+            let grid = (0..=400).map(|k| t0 - 1.0 + (t1 - t0 + 2.0) * f64::from(k) / 400.0);
+            let times = edges.into_iter().chain(grid);
+            for t in times {
+                assert!(bits_equal(&p.sample(t), &piecewise(p, t)), "t = {t}");
+            }
+            // Outside the interval: at rest at the ends, every higher derivative +0.
+            assert!(bits_equal(
+                &p.sample(1e300),
+                &Sample::at_rest(p.end_position)
+            ));
+            assert!(bits_equal(
+                &p.sample(-1e300),
+                &Sample::at_rest(p.coefficients[0])
+            ));
+            // A NaN time gives NaN entries (the trait's contract), not a resting value.
+            assert!(p.sample(f64::NAN).position().iter().all(|x| x.is_nan()));
+        }
+    }
+
+    #[test]
+    fn f32_branch_free_sample_is_bitwise_the_piecewise_one() {
+        let p = Polynomial::<f32, 1>::quintic_rest_to_rest(
+            0.1,
+            0.6,
+            nalgebra::Vector1::new(0.0),
+            nalgebra::Vector1::new(0.2),
+        )
+        .unwrap();
+        for k in 0..=300 {
+            let t = -0.2 + 0.004 * k as f32;
+            let (a, b) = (p.sample(t), piecewise(&p, t));
+            for (x, y) in a.derivatives.iter().zip(b.derivatives.iter()) {
+                assert_eq!(x[0].to_bits(), y[0].to_bits(), "t = {t}");
+            }
+        }
     }
 }
