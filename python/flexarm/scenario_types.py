@@ -129,7 +129,8 @@ class FlexibleArmFields(TypedDict, total=False):
     gravity_m_s2: float
     damping: Union[Literal["none"], _SqrtStiffnessDamping, _RatioDamping]
     joint_friction: List[FrictionDict]
-    #: 1 ..= 6 clamped-mass modes per link (default 2); other than 2: one link, open loop.
+    #: 1 ..= 6 clamped-mass modes per link (default 2); other than 2: one link, open loop or
+    #: prescribed motion.
     modes_per_link: int
     #: geometric (centrifugal) stiffening, default "none" (the papers' model).
     stiffening: Literal["none", "centrifugal"]
@@ -477,12 +478,19 @@ class JointPdController(TypedDict):
     kd: Vector
 
 
+class PrescribedController(TypedDict):
+    """``controller.kind = "prescribed"``: the joints move along the ``reference`` (no law);
+    ``u`` records the torque that realises the motion (flexible arms)."""
+
+    kind: Literal["prescribed"]
+
+
 #: ``controller``: one TypedDict per law.
 ControllerDict = Union[DelucaSicilianoController, CheongChungYoumController,
                        RegulatorController, InversionController, FeliuController,
                        ElasticJointRigidController, SpongCompositeController,
                        RobustCompositeController, OpenLoopController,
-                       StateFeedbackController, JointPdController]
+                       StateFeedbackController, JointPdController, PrescribedController]
 
 # ----------------------------------------------------------------------------- reference
 
@@ -595,9 +603,23 @@ class ExponentialRestToRestReference(_ExponentialRestToRestRequired, total=False
     shaper: ShaperDict
 
 
+class _SpinUpRequired(TypedDict):
+    kind: Literal["spin_up"]
+    omega_rad_s: Vector
+    ramp_s: float
+
+
+class SpinUpReference(_SpinUpRequired, total=False):
+    """``reference.kind = "spin_up"``: from rest to the rate ``omega_rad_s`` over ``ramp_s``
+    (Kane, Ryan & Banerjee 1987)."""
+
+    shaper: ShaperDict
+
+
 #: ``reference``: one TypedDict per kind.
 ReferenceDict = Union[SetPointReference, QuinticReference, CubicReference, SinusoidReference,
-                      LineReference, ExponentialReference, ExponentialRestToRestReference]
+                      LineReference, ExponentialReference, ExponentialRestToRestReference,
+                      SpinUpReference]
 
 # ----------------------------------------------------------------------------- top level
 
