@@ -99,6 +99,11 @@ pub struct SimResult {
     /// q̂̇ − q̇ at each sample.
     #[serde(default)]
     pub estimate_error_qd: Table,
+    /// With `estimator.torque_bias`: the estimated torque bias d̂ per joint (N m) at each
+    /// sample — the torque the joint receives beyond the command (a joint friction's, with its
+    /// sign: −F_c tanh(θ̇ / v_s) for a tanh Coulomb friction). Empty otherwise.
+    #[serde(default)]
+    pub estimate_torque_bias: Table,
     /// Summary figures.
     pub metrics: Metrics,
     /// True when the state stopped being finite before the end.

@@ -74,7 +74,8 @@ def to_json(value: Any, indent: Optional[int] = None) -> str:
 
 _ARRAYS = ("t", "q", "qd", "u", "tip", "reference", "error", "energy")
 #: Arrays only a run with an ``estimator`` has (None otherwise).
-_ESTIMATE_ARRAYS = ("estimate_q", "estimate_qd", "estimate_error_q", "estimate_error_qd")
+_ESTIMATE_ARRAYS = ("estimate_q", "estimate_qd", "estimate_error_q", "estimate_error_qd",
+                    "estimate_torque_bias")
 
 
 @dataclass(frozen=True)
@@ -187,7 +188,9 @@ class Result:
     ``estimate_qd`` are the estimate the law ran on at each sample and ``estimate_error_q``,
     ``estimate_error_qd`` the estimate minus the true state (samples × coordinates, the columns
     of ``q``); ``terms`` then also holds the ``readings`` and the observer's ``innovation``.
-    Without one they are ``None``. ``scenario`` is the
+    With ``estimator.torque_bias``, ``estimate_torque_bias`` is the estimated torque bias per
+    joint (samples × actuators, N m: the torque the joint receives beyond the command, e.g.
+    its friction with sign). Without them they are ``None``. ``scenario`` is the
     scenario run, as a dict (set by :func:`simulate`, else ``None``): what :func:`flexarm.shapes`
     and :func:`flexarm.animate` rebuild the plant from.
     """
@@ -206,6 +209,7 @@ class Result:
     estimate_qd: Optional[np.ndarray]
     estimate_error_q: Optional[np.ndarray]
     estimate_error_qd: Optional[np.ndarray]
+    estimate_torque_bias: Optional[np.ndarray]
     metrics: Metrics
     diverged: bool
     diverged_at: Optional[float]

@@ -665,14 +665,21 @@ class ReadingDict(_ReadingRequired, total=False):
 
 
 class _EstimatorRequired(TypedDict):
-    kind: Literal["kalman", "model_predictor"]
+    kind: Literal["kalman", "model_predictor", "luenberger"]
     sensors: List[ReadingDict]
-    process_accel_std: float
 
 
 class EstimatorDict(_EstimatorRequired, total=False):
-    """``estimator``: the law on a state estimate from simulated sensors."""
+    """``estimator``: the law on a state estimate from simulated sensors.
+    ``process_accel_std`` for ``kalman`` / ``model_predictor``; ``poles`` (a list of
+    ``[freq_hz, zeta]`` or ``freq_hz`` entries, or ``{"speedup": k}``) for ``luenberger``;
+    ``torque_bias`` adds a torque bias per joint (``torque_bias_drift_nm_s`` with a Kalman
+    design)."""
 
+    process_accel_std: float
+    poles: Union[List[Union[float, List[float]]], Dict[str, float]]
+    torque_bias: bool
+    torque_bias_drift_nm_s: float
     seed: int
     at: Union[Literal["initial", "final"], Dict[str, List[float]]]
 

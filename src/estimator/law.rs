@@ -173,6 +173,9 @@ pub struct Measured<S, Law, Obs, T: RealField + Copy, const N: usize, const X: u
     pub(crate) seed: u64,
     /// How many of the readings are the scenario's (the rest are padding).
     pub(crate) readings: usize,
+    /// How many of the observer's states are the design's (2N, or 2N + U with a torque bias;
+    /// the rest are padding that stays 0).
+    pub(crate) states: usize,
     pub(crate) inner: Estimated<Law, Obs, X, MAX_READINGS>,
 }
 
@@ -217,8 +220,10 @@ pub struct MeasuredTerms<LT, T: RealField + Copy, const X: usize> {
     pub readings_values: SVector<T, MAX_READINGS>,
     /// How many readings the scenario has.
     pub readings: usize,
-    /// x̂_k = (q̂, q̂̇): the estimate the law ran on at this sample.
+    /// x̂_k = (q̂, q̂̇): the estimate the law ran on at this sample (and d̂ after them).
     pub estimate: SVector<T, X>,
+    /// How many entries of `estimate` are the design's.
+    pub states: usize,
 }
 
 /// The name of the estimate term (the recorder lifts it out of `terms`).
@@ -232,7 +237,10 @@ impl<LT: NamedTerms<T>, T: RealField + Copy, const X: usize> NamedTerms<T>
         let p = self.readings.min(MAX_READINGS);
         f("innovation", &self.innovation.as_slice()[..p]);
         f("readings", &self.readings_values.as_slice()[..p]);
-        f(ESTIMATE_TERM, self.estimate.as_slice());
+        f(
+            ESTIMATE_TERM,
+            &self.estimate.as_slice()[..self.states.min(X)],
+        );
     }
 }
 
@@ -290,6 +298,7 @@ where
                 readings_values: y,
                 readings: self.readings,
                 estimate,
+                states: self.states,
             },
         }
     }

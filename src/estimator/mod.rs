@@ -15,12 +15,19 @@
 //! `rest_start`). A sensor list that leaves a mode unobservable is refused here, naming the
 //! mode.
 //!
+//! `kind = "luenberger"` places the error dynamics' poles instead ([`poles`],
+//! `crate::linear::observer::luenberger`); `torque_bias = true` adds one constant torque
+//! disturbance per joint to the model the observer runs on
+//! (`crate::linear::observer::with_torque_bias`), and designs on the plant without its
+//! `joint_friction`: the bias state is what estimates that torque (docs/estimation.md).
+//!
 //! Run: [`law::Measured`] runs the law on the estimate, reads the sensors with the command
 //! applied and updates the observer (docs/estimation.md#tip-accelerometer-and-camera).
 
 pub mod law;
+pub mod poles;
 
-use crate::linear::observer::{kalman, ObserverError};
+use crate::linear::observer::{kalman, luenberger, with_torque_bias, ObserverError};
 use crate::linear::{self, dual, At};
 use crate::scenario::Scenario;
 use crate::setup::{c, err, param, Setup};
@@ -33,7 +40,7 @@ use flex_dyn::{Method, ParamError, Plant, State};
 use law::{Measured, ScenarioObserver, MAX_READINGS};
 use serde::{Deserialize, Serialize};
 
-/// `estimator = { kind, sensors, process_accel_std, seed, at }`.
+/// `estimator = { kind, sensors, process_accel_std | poles, torque_bias, seed, at }`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EstimatorSpec {
@@ -43,7 +50,21 @@ pub struct EstimatorSpec {
     pub sensors: Vec<ReadingSpec>,
     /// σ of the unknown generalized acceleration on every coordinate the Kalman design
     /// assumes (rad/s², m/s²), > 0: how much the observer trusts its model over the readings.
-    pub process_accel_std: f64,
+    /// Required by `kalman` and `model_predictor`; a `luenberger` design has no noise model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub process_accel_std: Option<f64>,
+    /// `kind = "luenberger"`: where the error dynamics go ([`poles`]: a list of
+    /// `[freq_hz, zeta]` / `freq_hz` entries, or `{ speedup = k }`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub poles: Option<serde_json::Value>,
+    /// One constant torque bias per joint in the observer's model (`d⁺ = d`, entering with the
+    /// torque): its estimate is recorded as `SimResult::estimate_torque_bias`.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub torque_bias: bool,
+    /// With `torque_bias` and a Kalman design: σ of the bias's drift (N m/s), > 0 — the bias
+    /// may change by about this much in a second (the random walk the filter assumes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_bias_drift_nm_s: Option<f64>,
     /// Seed of the sensors' noise.
     #[serde(default)]
     pub seed: u64,
@@ -63,6 +84,9 @@ pub enum EstimatorKind {
     /// The same Kalman gain correcting the controller's nonlinear model's one-period prediction
     /// (`flex_ctrl::observer::ModelPredictor`).
     ModelPredictor,
+    /// The Luenberger observer of the linearized plant: its error poles placed at
+    /// `estimator.poles` (`LinearObserver`, predictor form).
+    Luenberger,
 }
 
 /// One reading of `estimator.sensors` (joints and links 0-based).
@@ -378,7 +402,8 @@ where
     PD: LinkShapes<dual::D, N> + Plant<dual::D, N, U>,
 {
     let n = d.x_op.len();
-    let coords = n / 2;
+    // The plant's coordinates (a torque bias's states, after (q, q̇), start at 0).
+    let coords = N;
     let c_q = d.c.columns(0, coords).into_owned();
     let tolerance = 1e-12 * d.c.amax().max(f64::MIN_POSITIVE);
     let mut q = from;
@@ -431,17 +456,86 @@ fn design<PD, const N: usize, const U: usize>(
 where
     PD: LinkShapes<dual::D, N> + Plant<dual::D, N, U>,
 {
-    if !(spec.process_accel_std.is_finite() && spec.process_accel_std > 0.0) {
-        return Err(err(
-            "estimator.process_accel_std",
-            format!("must be finite and > 0, got {}", spec.process_accel_std),
-        ));
-    }
+    let luenberger_kind = spec.kind == EstimatorKind::Luenberger;
+    let poles = match (&spec.poles, luenberger_kind) {
+        (Some(p), true) => Some(poles::parse(p, setup.period_s)?),
+        (None, true) => {
+            return Err(err(
+                "estimator.poles",
+                "missing: a `luenberger` estimator places its error poles (a list of \
+                 [freq_hz, zeta] / freq_hz entries, or { speedup = k })",
+            ))
+        }
+        (Some(_), false) => {
+            return Err(err(
+                "estimator.poles",
+                format!(
+                    "only a `luenberger` estimator places poles; `{}` designs a Kalman gain \
+                     from process_accel_std",
+                    kind_name(spec.kind)
+                ),
+            ))
+        }
+        (None, false) => None,
+    };
+    let sigma = match (spec.process_accel_std, luenberger_kind) {
+        (Some(v), false) if v.is_finite() && v > 0.0 => v,
+        (Some(v), false) => {
+            return Err(err(
+                "estimator.process_accel_std",
+                format!("must be finite and > 0, got {v}"),
+            ))
+        }
+        (None, false) => {
+            return Err(err(
+                "estimator.process_accel_std",
+                format!(
+                    "missing: the Kalman design of `{}` needs it",
+                    kind_name(spec.kind)
+                ),
+            ))
+        }
+        (Some(_), true) => {
+            return Err(err(
+                "estimator.process_accel_std",
+                "a `luenberger` estimator has no noise model: its gain comes from \
+                 estimator.poles",
+            ))
+        }
+        (None, true) => 0.0,
+    };
+    let drift = match (
+        spec.torque_bias,
+        spec.torque_bias_drift_nm_s,
+        luenberger_kind,
+    ) {
+        (true, Some(v), false) if v.is_finite() && v > 0.0 => v,
+        (true, Some(v), false) => {
+            return Err(err(
+                "estimator.torque_bias_drift_nm_s",
+                format!("must be finite and > 0, got {v}"),
+            ))
+        }
+        (true, None, false) => {
+            return Err(err(
+                "estimator.torque_bias_drift_nm_s",
+                "missing: a Kalman design with torque_bias needs how fast the bias drifts \
+                 (N m/s)",
+            ))
+        }
+        (false, Some(_), _) | (true, Some(_), true) => {
+            return Err(err(
+                "estimator.torque_bias_drift_nm_s",
+                "only a Kalman design with torque_bias = true reads it",
+            ))
+        }
+        _ => 0.0,
+    };
     let mut variance = Vec::with_capacity(channels.len());
     for (k, ch) in channels.iter().enumerate() {
         let v =
             ch.model.noise_std * ch.model.noise_std + ch.model.quantum * ch.model.quantum / 12.0;
-        if v.is_nan() || v <= 0.0 {
+        if !luenberger_kind && (v.is_nan() || v <= 0.0) {
             return Err(err(
                 format!("estimator.sensors[{k}].noise_std"),
                 "must be > 0: the Kalman design needs every reading's noise variance > 0 \
@@ -452,11 +546,19 @@ where
     }
     // The plant alone: the scenario without its estimator (and without the law's own sensor
     // noise, which an estimated loop does not read).
-    let plain = Scenario {
+    let mut plain = Scenario {
         estimator: None,
         sensors: None,
         ..s.clone()
     };
+    // With a torque bias the observer's model carries no joint friction: the bias is what
+    // estimates it (linearized at rest, a tanh friction would be a viscous term of slope
+    // F_c / v_s — hundreds of N m s — that the real joint has only inside its tanh band).
+    if spec.torque_bias {
+        if let crate::scenario::PlantSpec::FlexibleArm(p) = &mut plain.plant {
+            p.joint_friction = None;
+        }
+    }
     let at = at_of(spec)?;
     let mut m = linear::linearize(&plain, &at, Some(&[]), false)
         .map_err(|e| match e.path.as_str() {
@@ -503,14 +605,35 @@ where
         g[(k, k)] = h * h / 2.0;
         g[(n / 2 + k, k)] = h;
     }
-    let sigma = spec.process_accel_std;
     // A floor far below every covariance keeps W positive definite (the DARE's condition).
     let w = &g * g.transpose() * (sigma * sigma) + DMatrix::identity(n, n) * 1e-14;
     let v = DMatrix::from_diagonal(&DVector::from_vec(variance));
-    let d = kalman(&m, &w, &v).map_err(|e| match &e {
+    let observer_err = |e: ObserverError| match &e {
         ObserverError::Unobservable(_) => err("estimator.sensors", e.to_string()),
         ObserverError::Design(_) => err("estimator", e.to_string()),
-    })?;
+    };
+    let bias = if spec.torque_bias { u } else { 0 };
+    if spec.torque_bias {
+        m = with_torque_bias(&m).map_err(observer_err)?;
+    }
+    let d = match &poles {
+        Some(p) => {
+            let z = poles::z_plane(p, n + bias, bias, || {
+                let cl = linear::linearize(&plain, &at, Some(&[]), true)?;
+                Ok(cl.a.complex_eigenvalues().iter().copied().collect())
+            })?;
+            luenberger(&m, &z).map_err(observer_err)?
+        }
+        None => {
+            let mut w_full = DMatrix::zeros(n + bias, n + bias);
+            w_full.view_mut((0, 0), (n, n)).copy_from(&w);
+            for k in n..n + bias {
+                // The bias's change over one period of a drift of σ N m/s.
+                w_full[(k, k)] = (drift * h) * (drift * h);
+            }
+            kalman(&m, &w_full, &v).map_err(observer_err)?
+        }
+    };
     let mut y_op = d.y_op.clone();
     for (r, &k) in nonlinear.index.iter().enumerate() {
         y_op[k] = h_star[r];
@@ -531,6 +654,14 @@ where
         y_op,
         rest,
     })
+}
+
+fn kind_name(kind: EstimatorKind) -> &'static str {
+    match kind {
+        EstimatorKind::Kalman => "kalman",
+        EstimatorKind::ModelPredictor => "model_predictor",
+        EstimatorKind::Luenberger => "luenberger",
+    }
 }
 
 /// `x` (R × C, the design's) in `T`, padded with zero rows/columns to the runtime size.
@@ -584,6 +715,16 @@ where
             "sensors",
             "a loop with an `estimator` reads its own sensors: give their noise in \
              estimator.sensors[k].noise_std",
+        ));
+    }
+    if spec.torque_bias && X < 2 * N + U {
+        return Err(err(
+            "estimator.torque_bias",
+            format!(
+                "not offered for `{}`: the torque bias is estimated for the Feliu laws \
+                 (feliu_joint_pd, feliu_joint_pid, feliu_nested_loops), the friction plants",
+                s.controller.law.kind()
+            ),
         ));
     }
     let p = spec.sensors.len();
@@ -645,7 +786,7 @@ where
         &d.x_op + &d.rest * dy
     } else {
         let y0 = DVector::from_fn(p, |k, _| crate::run::f64_of(y0[k]));
-        let coords = d.x_op.len() / 2;
+        let coords = N;
         let first = rest_start::<SD, N, U>(&d, &nonlinear, &y0, d.x_op.rows(0, coords).into())?;
         // What the readings leave free (the modal coordinates, when no gauge reads them) is
         // taken from the static equilibrium at the pose they give, not from q* (an arm at
@@ -689,10 +830,14 @@ where
     };
     let observer_error = |e: ParamError| err("estimator", e.to_string());
     let linear = LinearObserver::new(gains)
-        .and_then(|o| o.with_initial_estimate(SVector::from_fn(|i, _| c(x0[i]))))
+        .and_then(|o| {
+            o.with_initial_estimate(SVector::from_fn(|i, _| {
+                c(x0.get(i).copied().unwrap_or(0.0))
+            }))
+        })
         .map_err(observer_error)?;
     let observer = match spec.kind {
-        EstimatorKind::Kalman => ScenarioObserver::Linear(linear),
+        EstimatorKind::Kalman | EstimatorKind::Luenberger => ScenarioObserver::Linear(linear),
         EstimatorKind::ModelPredictor => {
             // The model is stepped as the plant is, bar the implicit friction step (the model
             // carries no friction).
@@ -742,20 +887,30 @@ where
         arm: parts.arm,
         seed: spec.seed,
         readings: p,
+        states: d.a.nrows().min(X),
         inner: Estimated::new(law, observer),
     })
 }
 
 /// Moves the estimate the law ran on out of `r.terms` into `estimate_q`, `estimate_qd` and
-/// their errors `estimate − true` (a loop without an estimator leaves them empty).
+/// their errors `estimate − true`, and a torque bias's estimate into `estimate_torque_bias`
+/// (a loop without an estimator leaves them empty).
 pub(crate) fn lift_estimate(r: &mut SimResult) {
     let Some(est) = r.terms.remove(law::ESTIMATE_TERM) else {
         return;
     };
     let n = r.q.columns;
-    if est.columns != 2 * n {
+    let bias = r.u.columns;
+    if est.columns != 2 * n && est.columns != 2 * n + bias {
         r.terms.insert(law::ESTIMATE_TERM.into(), est);
         return;
+    }
+    if est.columns == 2 * n + bias {
+        let mut d = Table::with_capacity(bias, est.rows());
+        for i in 0..est.rows() {
+            d.data.extend_from_slice(&est.row(i)[2 * n..]);
+        }
+        r.estimate_torque_bias = d;
     }
     let rows = est.rows();
     let mut tables = [
@@ -768,13 +923,13 @@ pub(crate) fn lift_estimate(r: &mut SimResult) {
         let e = est.row(i);
         let (q, qd) = (r.q.row(i), r.qd.row(i));
         tables[0].data.extend_from_slice(&e[..n]);
-        tables[1].data.extend_from_slice(&e[n..]);
+        tables[1].data.extend_from_slice(&e[n..2 * n]);
         tables[2]
             .data
             .extend(e[..n].iter().zip(q).map(|(a, b)| a - b));
         tables[3]
             .data
-            .extend(e[n..].iter().zip(qd).map(|(a, b)| a - b));
+            .extend(e[n..2 * n].iter().zip(qd).map(|(a, b)| a - b));
     }
     let [q, qd, eq, eqd] = tables;
     r.estimate_q = q;

@@ -25,6 +25,7 @@ pub mod dual;
 pub mod model;
 pub mod observer;
 pub mod outputs;
+pub mod placement;
 
 pub use model::{zoh, LinearModel, ModelKind, OperatingPoint, Pole};
 

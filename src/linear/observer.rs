@@ -20,6 +20,16 @@
 //! unobservable mode would run open loop from a wrong start, and a sensor set that cannot see
 //! a mode is a configuration error to fix, not a filter to tune.
 //!
+//! **Luenberger.** [`luenberger`] places the error dynamics' eigenvalues where they are asked
+//! for (z-plane) by the dual of state-feedback placement, `eig(Aᵀ − Cᵀ Lᵀ)`, through
+//! [`placement::place`](super::placement::place) (the Sylvester-equation method).
+//!
+//! **Torque bias.** [`with_torque_bias`] augments a discrete model with one constant input
+//! disturbance per input (`d⁺ = d`, entering through B): states `torque_bias1 …` after
+//! `(q, q̇)`, zero at the operating point. Both designs run on it unchanged; whether the bias
+//! is observable is the same PBH test on the augmented pair (it fails exactly when the plant
+//! has a transmission zero at z = 1 from that input to the outputs).
+//!
 //! **Operating point.** The model is the linearization at `(x*, u*)`; the observer runs on
 //! deviations with `y* = C x* + D u*`. That is exact for outputs linear in the state (the
 //! coordinates, rates and curvatures, so encoders and strain gauges); for a tip output set
@@ -27,6 +37,7 @@
 
 use super::design::dlqr;
 use super::model::LinearModel;
+use super::placement;
 use flex_ctrl::observer::{LinearObserver, ObserverGains};
 use flex_dyn::nalgebra::{Complex, DMatrix, DVector, RealField, SMatrix, SVector, SymmetricEigen};
 use std::fmt;
@@ -103,13 +114,15 @@ pub struct ObserverDesign {
     pub d: DMatrix<f64>,
     /// The predictor gain L (X × Y).
     pub gain: DMatrix<f64>,
-    /// Steady prior error covariance P = E[(x − x̂)(x − x̂)ᵀ] (Kalman design).
+    /// Steady prior error covariance P = E[(x − x̂)(x − x̂)ᵀ] (Kalman design; 0 × 0 for a
+    /// Luenberger design, which assumes no noise).
     pub covariance: DMatrix<f64>,
     /// Eigenvalues of the error dynamics A − LC.
     pub error_poles: Vec<Complex<f64>>,
     /// max |eigenvalue of A − LC| (< 1: the error decays).
     pub spectral_radius: f64,
-    /// `dlqr`'s relative Riccati residual.
+    /// `dlqr`'s relative Riccati residual (Kalman); the placement's largest pole miss
+    /// (Luenberger).
     pub relative_residual: f64,
     /// Sample period (s).
     pub dt: f64,
@@ -271,6 +284,18 @@ pub fn kalman(
     check_observable(model)?;
     let dual = dlqr(&model.a.transpose(), &model.c.transpose(), w, v).map_err(design_err)?;
     let gain = dual.gain.transpose();
+    finish(model, dt, gain, dual.riccati, dual.relative_residual)
+}
+
+/// The design of `gain` on `model`: error poles, stability, operating point.
+fn finish(
+    model: &LinearModel,
+    dt: f64,
+    gain: DMatrix<f64>,
+    covariance: DMatrix<f64>,
+    relative_residual: f64,
+) -> Result<ObserverDesign, ObserverError> {
+    let n = model.a.nrows();
     let error = &model.a - &gain * &model.c;
     let error_poles: Vec<Complex<f64>> = error.complex_eigenvalues().iter().copied().collect();
     let spectral_radius = error_poles.iter().map(|z| z.norm()).fold(0.0, f64::max);
@@ -280,7 +305,15 @@ pub fn kalman(
         )));
     }
     let op = &model.operating_point;
-    let x_op = DVector::from_iterator(2 * op.q.len(), op.q.iter().chain(&op.qd).copied());
+    let bias = torque_bias_states(model);
+    // (q*, q̇*) and the torque biases' zero.
+    let x_op = DVector::from_iterator(
+        2 * op.q.len() + bias,
+        op.q.iter()
+            .chain(&op.qd)
+            .copied()
+            .chain(std::iter::repeat_n(0.0, bias)),
+    );
     let u_op = DVector::from_column_slice(&op.u);
     if x_op.len() != n || u_op.len() != model.b.ncols() {
         return Err(design_err(format!(
@@ -298,10 +331,10 @@ pub fn kalman(
         c: model.c.clone(),
         d: model.d.clone(),
         gain,
-        covariance: dual.riccati,
+        covariance,
         error_poles,
         spectral_radius,
-        relative_residual: dual.relative_residual,
+        relative_residual,
         dt,
         x_op,
         u_op,
@@ -309,6 +342,92 @@ pub fn kalman(
         state_names: model.state_names.clone(),
         output_names: model.output_names.clone(),
     })
+}
+
+/// The name of torque-bias state i (1-based) of a [`with_torque_bias`] model.
+pub const TORQUE_BIAS_STATE: &str = "torque_bias";
+
+/// How many torque-bias states `model` carries (its states named `torque_bias…`).
+pub fn torque_bias_states(model: &LinearModel) -> usize {
+    model
+        .state_names
+        .iter()
+        .filter(|s| s.starts_with(TORQUE_BIAS_STATE))
+        .count()
+}
+
+/// The discrete `model` with one constant disturbance per input added to that input (module
+/// docs): `[[A, B], [0, I]]`, `[B; 0]`, `[C, D]`, the same D; states `torque_bias1 …` last.
+///
+/// # Errors
+/// A continuous model, or one that already carries torque-bias states.
+pub fn with_torque_bias(model: &LinearModel) -> Result<LinearModel, ObserverError> {
+    if model.dt.is_none() {
+        return Err(design_err(
+            "the model is continuous: discretize it at the control period first",
+        ));
+    }
+    if torque_bias_states(model) > 0 {
+        return Err(design_err("the model already carries torque-bias states"));
+    }
+    let (n, u, p) = (model.a.nrows(), model.b.ncols(), model.c.nrows());
+    let mut a = DMatrix::identity(n + u, n + u);
+    a.view_mut((0, 0), (n, n)).copy_from(&model.a);
+    a.view_mut((0, n), (n, u)).copy_from(&model.b);
+    let mut b = DMatrix::zeros(n + u, u);
+    b.view_mut((0, 0), (n, u)).copy_from(&model.b);
+    let mut c = DMatrix::zeros(p, n + u);
+    c.view_mut((0, 0), (p, n)).copy_from(&model.c);
+    // y = C x + D (u + d): a reading with feedthrough sees the bias as it sees the command.
+    c.view_mut((0, n), (p, u)).copy_from(&model.d);
+    let mut state_names = model.state_names.clone();
+    state_names.extend((1..=u).map(|i| format!("{TORQUE_BIAS_STATE}{i}")));
+    Ok(LinearModel {
+        a,
+        b,
+        c,
+        state_names,
+        ..model.clone()
+    })
+}
+
+/// The Luenberger (pole-placement) predictor of a discrete `model`: the gain L for which the
+/// error dynamics `A − LC` have the eigenvalues `poles` (z-plane, conjugate pairs complete),
+/// by the dual placement (module docs).
+///
+/// # Errors
+/// A continuous model; the count of `poles` not the state count; an unobservable mode
+/// ([`check_observable`], named); the placement's own (a pole of A asked for, a miss).
+pub fn luenberger(
+    model: &LinearModel,
+    poles: &[Complex<f64>],
+) -> Result<ObserverDesign, ObserverError> {
+    let dt = model.dt.ok_or_else(|| {
+        design_err("the model is continuous: discretize it at the control period first")
+    })?;
+    let n = model.a.nrows();
+    if poles.len() != n {
+        return Err(design_err(format!(
+            "{} poles for the {n} states of the model",
+            poles.len()
+        )));
+    }
+    if let Some(z) = poles.iter().find(|z| !(z.norm() < 1.0)) {
+        return Err(design_err(format!(
+            "the pole {:.6}{:+.6}i is not inside the unit circle: the error would not decay",
+            z.re, z.im
+        )));
+    }
+    check_observable(model)?;
+    let dual = placement::place(&model.a.transpose(), &model.c.transpose(), poles)
+        .map_err(|e| design_err(format!("pole placement: {e}")))?;
+    finish(
+        model,
+        dt,
+        dual.gain.transpose(),
+        DMatrix::zeros(0, 0),
+        dual.miss,
+    )
 }
 
 fn fixed<T: RealField + Copy, const R: usize, const C: usize>(
@@ -352,7 +471,13 @@ impl ObserverDesign {
     /// The pseudo-inverse failing (non-finite C).
     pub fn rest_estimator(&self) -> Result<DMatrix<f64>, ObserverError> {
         let (n, p) = (self.a.nrows(), self.c.nrows());
-        let coords = n / 2;
+        let bias = self
+            .state_names
+            .iter()
+            .filter(|s| s.starts_with(TORQUE_BIAS_STATE))
+            .count();
+        // The torque biases start at 0 (rows left zero).
+        let coords = (n - bias.min(n)) / 2;
         let cq = self.c.columns(0, coords).into_owned();
         let pinv = cq
             .pseudo_inverse(1e-12 * self.c.amax().max(f64::MIN_POSITIVE))

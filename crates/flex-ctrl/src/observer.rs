@@ -29,6 +29,14 @@
 //! update is linear in the deviations, so it loses nothing when `x*` is large: the operating
 //! point is added only where an estimate is read.
 //!
+//! **Torque bias.** For a plant with an unknown slowly varying torque at its inputs (joint
+//! friction, a cogging or gravity error the model lacks), the host augments the model with one
+//! constant input disturbance per input, `d_{k+1} = d_k` entering through B:
+//! `x = (q, q̇, d)`, `A = [[Φ, Γ], [0, I]]`, `B = [Γ; 0]`, `C = [C 0]` — `X = 2N + U` states,
+//! which the observers here run unchanged; the estimate's last U entries are then d̂, the
+//! torque the plant receives beyond the command (`u + d`). [`ModelPredictor`] drives its model
+//! with `u + d̂` and holds d̂; [`FromEstimate`] for the joint sensors reads only the first 2N.
+//!
 //! [`Estimated`] turns a law that reads its sensor struct into one that reads a measurement
 //! vector `y`: at each sample it builds the law's sensors from the estimate
 //! ([`FromEstimate`]: for the flexible arm's [`JointSensors`] θ, θ̇ and the modal deflections
@@ -263,7 +271,10 @@ where
     T: RealField + Copy,
     P: flex_dyn::Plant<T, N, U>,
 {
-    const LAYOUT: () = assert!(X == 2 * N, "X must equal 2 N: the state is (q, q̇)");
+    const LAYOUT: () = assert!(
+        X == 2 * N || X == 2 * N + U,
+        "X must equal 2 N (the state (q, q̇)) or 2 N + U (and a torque bias per input)"
+    );
 
     /// The predictor of `plant` stepped over `period_s` by `substeps` sub-steps of `method`,
     /// corrected with `linear`'s gain and output map (and its initial estimate).
@@ -334,11 +345,17 @@ where
             SVector::from_fn(|i, _| at(i)),
             SVector::from_fn(|i, _| at(N + i)),
         );
+        // With a torque bias (X = 2N + U) the model is driven by u + d̂ and d̂ is held
+        // (d_{k+1} = d_k); without one the entries past 2N do not exist and `at` reads 0.
+        let driven = SVector::<T, U>::from_fn(|i, _| {
+            let bias = if X > 2 * N { at(2 * N + i) } else { T::zero() };
+            u.get(i).copied().unwrap_or_else(T::zero) + bias
+        });
         let predicted = match flex_dyn::integrate(
             &self.plant,
             self.method,
             &now,
-            u,
+            &driven,
             self.period_s,
             self.substeps,
         ) {
@@ -346,8 +363,10 @@ where
                 let pick = |k: usize| {
                     if k < N {
                         next.q.get(k).copied().unwrap_or_else(T::zero)
-                    } else {
+                    } else if k < 2 * N {
                         next.qd.get(k - N).copied().unwrap_or_else(T::zero)
+                    } else {
+                        at(k)
                     }
                 };
                 SVector::<T, X>::from_fn(|k, _| pick(k)) - g.x_op
@@ -387,14 +406,15 @@ pub trait FromEstimate<T: RealField + Copy, const X: usize> {
 }
 
 /// The flexible arm's joint sensors from `x̂ = (θ, δ₁₁ … δ_LM, θ̇, δ̇)`: θ, θ̇ and the modal
-/// deflections δ (the `X = 2 L (1 + M)` layout of `FlexibleLinkArm`; checked at compile time).
+/// deflections δ (the `X = 2 L (1 + M)` layout of `FlexibleLinkArm`, or `2 L (1 + M) + L`
+/// when a torque bias per joint follows, which a law does not read; checked at compile time).
 impl<T: RealField + Copy, const L: usize, const M: usize, const X: usize> FromEstimate<T, X>
     for JointSensors<T, L, M>
 {
     fn from_estimate(x_hat: &SVector<T, X>) -> Self {
         #[allow(clippy::let_unit_value)] // evaluating the constant is the compile-time size check
         let () = SizeCheck::<L, M, X>::LAYOUT;
-        let n = X / 2;
+        let n = L * (1 + M);
         let at = |k: usize| x_hat.get(k).copied().unwrap_or_else(T::zero);
         JointSensors {
             theta_rad: SVector::from_fn(|i, _| at(i)),
@@ -407,7 +427,10 @@ impl<T: RealField + Copy, const L: usize, const M: usize, const X: usize> FromEs
 struct SizeCheck<const L: usize, const M: usize, const X: usize>;
 
 impl<const L: usize, const M: usize, const X: usize> SizeCheck<L, M, X> {
-    const LAYOUT: () = assert!(X == 2 * L * (1 + M), "X must equal 2 L (1 + M)");
+    const LAYOUT: () = assert!(
+        X == 2 * L * (1 + M) || X == 2 * L * (1 + M) + L,
+        "X must equal 2 L (1 + M), or 2 L (1 + M) + L with a torque bias per joint"
+    );
 }
 
 /// The state-feedback law's full state is the estimate itself.
@@ -672,6 +695,41 @@ mod tests {
             flex_dyn::Method::Rk4
         )
         .is_err());
+    }
+
+    #[test]
+    fn model_predictor_with_a_torque_bias_drives_the_model_with_it_and_holds_it() {
+        // x = (q, q̇, d): the spring held at q = 1 by a bias d = k, no command, no gain: the
+        // model driven by u + d̂ stays at rest and d̂ stays put (A, B, L of the gains unused).
+        let (h, k) = (1e-3, 4.0);
+        let gains = ObserverGains::<f64, 3, 1, 1> {
+            a: SMatrix::identity(),
+            b: SMatrix::zeros(),
+            c: SMatrix::<f64, 1, 3>::new(1.0, 0.0, 0.0),
+            d: SMatrix::zeros(),
+            l: SMatrix::zeros(),
+            x_op: SVector::<f64, 3>::zeros(),
+            u_op: Vector1::zeros(),
+            y_op: Vector1::zeros(),
+        };
+        let linear = LinearObserver::new(gains)
+            .and_then(|o| o.with_initial_estimate(SVector::<f64, 3>::new(1.0, 0.0, k)))
+            .unwrap();
+        let obs =
+            ModelPredictor::new(Spring { m: 1.0, k }, linear, h, 1, flex_dyn::Method::Rk4).unwrap();
+        let mut s = obs.initial_state();
+        for _ in 0..100 {
+            obs.update(&mut s, &Vector1::zeros(), &Vector1::new(1.0));
+        }
+        let x = obs.estimate(&s);
+        assert!((x[0] - 1.0).abs() < 1e-12 && x[1].abs() < 1e-12, "{x}");
+        assert_eq!(x[2], k);
+        // Half the bias from the command instead: the same rest.
+        let mut s = obs.initial_state();
+        s.deviation[2] = k / 2.0;
+        obs.update(&mut s, &Vector1::new(k / 2.0), &Vector1::new(1.0));
+        let x = obs.estimate(&s);
+        assert!((x[0] - 1.0).abs() < 1e-12 && x[1].abs() < 1e-12, "{x}");
     }
 
     #[test]

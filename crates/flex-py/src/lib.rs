@@ -109,6 +109,7 @@ fn result_dict(py: Python<'_>, r: SimResult) -> PyResult<Bound<'_, PyDict>> {
         ("estimate_qd", r.estimate_qd),
         ("estimate_error_q", r.estimate_error_q),
         ("estimate_error_qd", r.estimate_error_qd),
+        ("estimate_torque_bias", r.estimate_torque_bias),
     ] {
         if table.rows() > 0 {
             d.set_item(name, table_array(py, table)?)?;

@@ -10,8 +10,11 @@ use crate::scenario::Scenario;
 use crate::setup::Setup;
 use crate::ScenarioError;
 use flex_ctrl::laws::cheong_chung_youm::TipSensors;
+use flex_ctrl::laws::deluca_siciliano::JointSensors;
+use flex_ctrl::laws::feliu_nested_loops::ArmSensors as FeliuSensors;
 use flex_ctrl::observer::FromEstimate;
-use flex_ctrl::{ControlLaw, StateVector};
+use flex_ctrl::time::Instant;
+use flex_ctrl::{ControlLaw, Output, StateVector};
 use flex_dyn::nalgebra::{RealField, SVector};
 use flex_dyn::State;
 
@@ -88,4 +91,53 @@ where
         law,
         arm: arm::<T, 2, 6>(model_data)?,
     })
+}
+
+/// A Feliu law (its sensors: motor angle, motor rate, tip angle) run on the estimate of the
+/// one-link arm: θ and θ̇ as estimated, the tip angle `atan2(y_tip, x_tip)` from the
+/// controller's model's kinematics at the estimated θ, δ — the same quantity the full-state
+/// loop hands the law from the simulated tip, here with no tip sensor.
+#[derive(Debug, Clone)]
+pub(super) struct FeliuOnJoints<Law, A> {
+    pub law: Law,
+    pub arm: A,
+}
+
+impl<T, Law> ControlLaw<T, 1> for FeliuOnJoints<Law, super::Arm<T, 1, 3>>
+where
+    T: RealField + Copy,
+    Law: ControlLaw<T, 1, Sensors = FeliuSensors<T>>,
+{
+    type Sensors = JointSensors<T, 1, 2>;
+    type State = Law::State;
+    type Terms = Law::Terms;
+
+    fn initial_state(&self) -> Law::State {
+        self.law.initial_state()
+    }
+
+    fn update(
+        &self,
+        state: &mut Law::State,
+        now: Instant<T>,
+        s: &JointSensors<T, 1, 2>,
+    ) -> Output<T, 1, Law::Terms> {
+        // q = (θ, δ₁, δ₂): deflection_m[(j, 0)] is δ_(j+1).
+        let q = SVector::<T, 3>::new(
+            s.theta_rad[0],
+            s.deflection_m[(0, 0)],
+            s.deflection_m[(1, 0)],
+        );
+        let tip = self.arm.tip_position(&q);
+        let sensors = FeliuSensors {
+            motor_angle_rad: s.theta_rad[0],
+            motor_rate_rad_s: s.theta_rate_rad_s[0],
+            tip_angle_rad: tip.y.atan2(tip.x),
+        };
+        self.law.update(state, now, &sensors)
+    }
+
+    fn reset(&self, state: &mut Law::State) {
+        self.law.reset(state);
+    }
 }

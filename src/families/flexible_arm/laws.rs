@@ -303,8 +303,10 @@ pub(super) fn feliu<T: RealField + Copy, V: Visit<T>>(
     let map = feliu_error(model_data.path);
     let nested_law = FeliuNestedLoops::new(design).map_err(&map)?;
     let reference = tracked.unwrap_or(Reference::SetPoint(SVector::<T, 1>::new(setpoint)));
+    // On an estimate: the law behind the model's tip kinematics, the observer's state the
+    // arm's 6 and a torque bias (which stays 0 unless `estimator.torque_bias`).
     macro_rules! run {
-        ($law:expr, $kind:expr) => {
+        (@full $law:expr, $kind:expr) => {
             Ok(v.visit(Experiment {
                 closed_loop: crate::families::closed_loop(
                     s,
@@ -319,6 +321,25 @@ pub(super) fn feliu<T: RealField + Copy, V: Visit<T>>(
                 coordinate_names: coordinate_names::<1>(),
                 law_kind: $kind,
             }))
+        };
+        ($law:expr, $kind:expr) => {
+            if let Some(e) = &s.estimator {
+                let around = estimated::Around {
+                    start: x0,
+                    output: feliu_output::<T>,
+                    reference,
+                    law_kind: $kind,
+                };
+                let law = estimated::FeliuOnJoints {
+                    law: $law,
+                    arm: arm::<T, 1, 3>(model_data)?,
+                };
+                estimated::visit::<T, V, _, 1, 3, 7, 1>(
+                    s, setup, e, plant_data, model_data, law, around, v,
+                )
+            } else {
+                run!(@full $law, $kind)
+            }
         };
     }
     if nested {
