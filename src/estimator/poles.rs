@@ -17,7 +17,10 @@
 //!   damping in the observer; the closed loop is stable by the law's design, so k times its
 //!   poles is a stable observer that settles k times faster than the loop. The closed loop's
 //!   pole count (2N plus the law's own states) must equal the observer's; when it does not
-//!   (a PID's integrator, a torque bias) the error says so and the list form is the way.
+//!   (a PID's integrator, a torque bias) the error says so and the list form is the way. A
+//!   closed-loop pole on the negative real axis (an oscillation at the Nyquist frequency, which
+//!   a 1 kHz loop closed on a fast mode can have) keeps its place there with its decay rate
+//!   k times faster: `−|z|^k`.
 
 use crate::setup::err;
 use crate::ScenarioError;
@@ -158,8 +161,7 @@ pub fn parse(value: &Value, period_s: f64) -> Result<PoleSpec, ScenarioError> {
 ///
 /// # Errors
 /// `estimator.poles` when the count does not match; `estimator.poles.speedup` when the closed
-/// loop's count differs, or it has a pole on the negative real axis or not inside the unit
-/// circle (its k-th power is then not a stable conjugate-closed set).
+/// loop's count differs, or it has a pole not inside the unit circle.
 pub fn z_plane(
     spec: &PoleSpec,
     states: usize,
@@ -167,9 +169,9 @@ pub fn z_plane(
     closed_loop: impl FnOnce() -> Result<Vec<Complex<f64>>, ScenarioError>,
 ) -> Result<Vec<Complex<f64>>, ScenarioError> {
     let what = if bias > 0 {
-        format!("{} of the arm and {bias} torque bias", states - bias)
+        format!("{} of the arm's q, q̇ and {bias} torque bias", states - bias)
     } else {
-        "of the arm's (q, q̇)".to_string()
+        "the arm's q, q̇".to_string()
     };
     match spec {
         PoleSpec::Listed(z) => {
@@ -200,21 +202,25 @@ pub fn z_plane(
             }
             let mut out = Vec::with_capacity(states);
             for z in cl {
-                if z.norm() >= 1.0 || (z.im == 0.0 && z.re <= 0.0) {
+                if !(z.norm() < 1.0) {
                     return Err(err(
                         path,
                         format!(
                             "the full-state closed loop's pole z = {:.6}{:+.6}i is not inside \
-                             the unit circle off the negative real axis: its power is no \
-                             stable observer pole; give the poles as a list",
+                             the unit circle: k times it is no stable observer pole; give the \
+                             poles as a list",
                             z.re, z.im
                         ),
                     ));
                 }
-                out.push(if z.im == 0.0 {
+                out.push(if z.im != 0.0 {
+                    z.powf(*k)
+                } else if z.re >= 0.0 {
                     Complex::new(z.re.powf(*k), 0.0)
                 } else {
-                    z.powf(*k)
+                    // On the negative real axis (an oscillation at the Nyquist frequency, as
+                    // fast as a sampled one gets): k times the decay rate, kept there.
+                    Complex::new(-(-z.re).powf(*k), 0.0)
                 });
             }
             Ok(out)
@@ -259,10 +265,17 @@ mod tests {
             Complex::new(0.9, 0.1),
             Complex::new(0.9, -0.1),
             Complex::new(0.5, 0.0),
+            Complex::new(-0.5, 0.0),
         ];
-        let z = z_plane(&PoleSpec::Speedup(3.0), 3, 0, || Ok(cl.clone())).unwrap();
+        let z = z_plane(&PoleSpec::Speedup(3.0), 4, 0, || Ok(cl.clone())).unwrap();
         assert!((z[0] - cl[0].powf(3.0)).norm() < 1e-15 && (z[2].re - 0.125).abs() < 1e-15);
-        let e = z_plane(&PoleSpec::Speedup(3.0), 4, 0, || Ok(cl)).unwrap_err();
+        assert!((z[1] - z[0].conj()).norm() < 1e-15);
+        assert_eq!(z[3], Complex::new(-0.125, 0.0));
+        let e = z_plane(&PoleSpec::Speedup(3.0), 1, 0, || {
+            Ok(vec![Complex::new(1.0, 0.0)])
+        });
+        assert_eq!(e.unwrap_err().path, "estimator.poles.speedup");
+        let e = z_plane(&PoleSpec::Speedup(3.0), 5, 0, || Ok(cl)).unwrap_err();
         assert_eq!(e.path, "estimator.poles.speedup");
     }
 }
