@@ -320,6 +320,30 @@ fn the_feliu_joint_friction_is_estimated_as_a_torque_bias() {
         let (fresh, _, _) = sliding_bias_error(&s, &r, 0.0);
         assert!(fresh > 0.2, "{label}: {fresh} N m");
     }
+
+    // What it does not do: on the shipped set-point run the joint is stuck from about 0.5 s
+    // (the hub rocks by about one encoder count as the link rings at 2 Hz) and the friction
+    // is the stuck hub's reaction at the link's frequency; the estimate stays near 0.
+    let s = edited(FELIU_PD, |v| {
+        v["estimator"] = json!({
+            "kind": "luenberger",
+            "sensors": encoder_only(),
+            "torque_bias": true,
+            "poles": [[4.0, 0.7], [8.0, 0.7], [30.0, 0.7], 3.0],
+        })
+    });
+    let r = simulate(&s).unwrap();
+    let (mut friction, mut estimate, mut n) = (0.0, 0.0, 0);
+    for i in shipped::window(&r, 2.0, f64::INFINITY) {
+        friction += (0.4 * (r.qd.row(i)[0] / 1e-3).tanh()).abs();
+        estimate += r.estimate_torque_bias.row(i)[0].abs();
+        n += 1;
+    }
+    let (friction, estimate) = (friction / n as f64, estimate / n as f64);
+    println!(
+        "stuck (set point, from 2 s): mean |τ_f| {friction:.4} N m, mean |d̂| {estimate:.4} N m"
+    );
+    assert!(friction > 0.1 && estimate < 0.02, "{friction} {estimate}");
 }
 
 #[test]

@@ -44,6 +44,13 @@ def delete(keys: Tuple[Any, ...]) -> Mutation:
     return apply
 
 
+def both(*mutations: Mutation) -> Mutation:
+    def apply(s: Scenario) -> None:
+        for m in mutations:
+            m(s)
+    return apply
+
+
 DS = "deluca_siciliano_eq8"
 CCY = "cheong_chung_youm_regulation_eps05"
 REG = "deluca_lanari_ulivi_direct"
@@ -217,6 +224,18 @@ CASES: Dict[str, Dict[str, Tuple[str, Mutation]]] = {
             {"kind": "strain_gauge", "link": 1, "x_m": 0.05, "half_thickness_m": 1e-3,
              "noise_std": 1e-6}])),
         "sensors": (DS_EST, set_(("sensors",), {"noise_std": {"theta_rad": 0.1}})),
+    },
+    "estimator poles and torque bias": {
+        "estimator.poles": (DS_EST, set_(("estimator", "poles"), [1.0])),
+        "estimator.poles[1][1]": (DS_EST, both(
+            set_(("estimator", "kind"), "luenberger"), delete(("estimator", "process_accel_std")),
+            set_(("estimator", "poles"), [[4.0, 0.7], [5.0, 0.0]]))),
+        "estimator.poles.speedup": (DS_EST, both(
+            set_(("estimator", "kind"), "luenberger"), delete(("estimator", "process_accel_std")),
+            set_(("estimator", "poles"), {"speedup": -1.0}))),
+        "estimator.torque_bias": (DS_EST, set_(("estimator", "torque_bias"), True)),
+        "estimator.torque_bias_drift_nm_s": (
+            DS_EST, set_(("estimator", "torque_bias_drift_nm_s"), 1.0)),
     },
 }
 

@@ -347,10 +347,13 @@ where
         );
         // With a torque bias (X = 2N + U) the model is driven by u + d̂ and d̂ is held
         // (d_{k+1} = d_k); without one the entries past 2N do not exist and `at` reads 0.
-        let driven = SVector::<T, U>::from_fn(|i, _| {
-            let bias = if X > 2 * N { at(2 * N + i) } else { T::zero() };
-            u.get(i).copied().unwrap_or_else(T::zero) + bias
-        });
+        let driven = if X > 2 * N {
+            SVector::<T, U>::from_fn(|i, _| {
+                u.get(i).copied().unwrap_or_else(T::zero) + at(2 * N + i)
+            })
+        } else {
+            *u
+        };
         let predicted = match flex_dyn::integrate(
             &self.plant,
             self.method,
