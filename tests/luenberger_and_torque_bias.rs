@@ -24,6 +24,7 @@ use std::f64::consts::PI;
 const EQ8: &str = "deluca_siciliano_eq8";
 const EQ8_ESTIMATED: &str = "deluca_siciliano_eq8_estimated";
 const FELIU_PD: &str = "feliu_joint_pd";
+const FELIU_PD_ESTIMATED: &str = "feliu_joint_pd_estimated";
 
 /// `name` with `edit` applied to its JSON form.
 fn edited(name: &str, edit: impl FnOnce(&mut Value)) -> Scenario {
@@ -470,4 +471,32 @@ fn bad_poles_and_torque_bias_fields_are_named() {
         println!("{e}");
         assert!(e.starts_with(want), "got `{e}`, want `{want}…`");
     }
+}
+
+#[test]
+fn the_shipped_feliu_joint_pd_on_its_encoder_keeps_the_full_state_dead_band() {
+    let full = shipped::run_finite(&shipped::scenario(FELIU_PD));
+    let s = shipped::scenario(FELIU_PD_ESTIMATED);
+    let r = shipped::run_finite(&s);
+    let steady = |r: &SimResult| {
+        shipped::window(r, 4.5, f64::INFINITY)
+            .map(|i| r.error.row(i)[0].abs())
+            .fold(0.0, f64::max)
+    };
+    let theta_err = shipped::window(&r, 0.5, f64::INFINITY)
+        .map(|i| r.estimate_error_q.row(i)[0].abs())
+        .fold(0.0, f64::max);
+    let count = 2.0 * PI / 65536.0;
+    println!(
+        "feliu_joint_pd_estimated: steady tip error {:.4e} rad (full state {:.4e}); |θ̂ − θ| \
+         from 0.5 s {theta_err:.3e} rad = {:.2} counts",
+        steady(&r),
+        steady(&full),
+        theta_err / count
+    );
+    // The full-state run's dead band F_c / K_p holds on the estimate.
+    assert!(steady(&r) < 0.01714, "{}", steady(&r));
+    // The joint angle the law runs on: within three encoder counts (the file's validation row).
+    assert!(theta_err < 3.0 * count, "{theta_err}");
+    assert_eq!(r.estimate_torque_bias.columns, 1);
 }

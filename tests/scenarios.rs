@@ -74,6 +74,9 @@ const SHIPPED: &[&str] = &[
     // Laws on estimates (issue 14; tests/estimator.rs).
     "deluca_siciliano_eq8_estimated",
     "cheong_chung_youm_regulation_estimated",
+    // The Feliu joint PD on the estimate of the joint encoder, friction as a torque bias
+    // (tests/luenberger_and_torque_bias.rs).
+    "feliu_joint_pd_estimated",
     // Stick-slip friction and the joint PID baseline (issue 15; tests/feliu_stick_slip.rs).
     "feliu_nested_loops_stick_slip",
     "feliu_joint_pd_stick_slip",

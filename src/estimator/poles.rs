@@ -202,7 +202,7 @@ pub fn z_plane(
             }
             let mut out = Vec::with_capacity(states);
             for z in cl {
-                if !(z.norm() < 1.0) {
+                if z.norm().is_nan() || z.norm() >= 1.0 {
                     return Err(err(
                         path,
                         format!(

@@ -412,7 +412,7 @@ pub fn luenberger(
             poles.len()
         )));
     }
-    if let Some(z) = poles.iter().find(|z| !(z.norm() < 1.0)) {
+    if let Some(z) = poles.iter().find(|z| z.norm().is_nan() || z.norm() >= 1.0) {
         return Err(design_err(format!(
             "the pole {:.6}{:+.6}i is not inside the unit circle: the error would not decay",
             z.re, z.im

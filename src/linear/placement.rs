@@ -138,7 +138,7 @@ pub fn place(
                 .into(),
         );
     }
-    let mut seed = 0x5EED_0F_0B5E_u64;
+    let mut seed = 0x005E_ED0F_0B5E_u64;
     let mut best: Option<(f64, DMatrix<f64>)> = None;
     for _ in 0..TRIALS {
         let g = DMatrix::from_fn(m, n, |_, _| trial_entry(&mut seed));
