@@ -92,7 +92,11 @@
 //! multiplications and `TAPS − 1` additions over all taps (unused taps carry weight 0), index
 //! arithmetic modulo the constant `HISTORY`; no branch depends on the signal or on the taps'
 //! values (checked in `tests/shaping.rs` with a signal type that counts its operations).
-//! A [`ShapedTrajectory`]'s `sample` evaluates the inner trajectory once per impulse. Design
+//! A [`ShapedTrajectory`]'s `sample` evaluates the inner trajectory once per impulse; the
+//! crate's trajectories evaluate branch-free (a [`Polynomial`](crate::trajectory::Polynomial)
+//! computes every piece and reads the one its time falls in by index), so the delayed copies
+//! cost the same before, during and after the move (instruction count per law update constant
+//! across states: `scripts/law_instructions.sh --spread`, `docs/performance.md`). Design
 //! functions run once, at set-up.
 //!
 //! ```
