@@ -341,7 +341,21 @@ fn closed_loop_poles_predict_which_shipped_experiments_converge() {
         // about their set point (feliu_nested_loops_hunts_as_its_linearization_predicts).
         let unstable =
             name.contains("inversion") || name.contains("_rigid") || name == "feliu_nested_loops";
+        // Prescribed motion (the spin-up beam) has no feedback and no equilibrium while the
+        // hub spins: the fixed point the analysis finds is the beam at rest with the hub's
+        // acceleration input zero, where the undamped beam's modes sit on the unit circle,
+        // stiffened or not (the spin-up's divergence is an effect of the rate, which a
+        // linearization at rest does not see; tests/prescribed_motion.rs checks the runs).
+        let prescribed = matches!(
+            s.controller.law,
+            flexarm::scenario::ControllerSpec::Prescribed(_)
+        );
         match linear::linearize(&s, &At::Final, Some(&[]), true) {
+            Ok(m) if prescribed => {
+                let radius = m.spectral_abscissa();
+                table.push(format!("{name}: max |z| = {radius:.6}"));
+                assert!((radius - 1.0).abs() < 1e-9, "{name}: max |z| {radius} should be 1");
+            }
             Ok(m) => {
                 let radius = m.spectral_abscissa();
                 table.push(format!("{name}: max |z| = {radius:.6}"));
