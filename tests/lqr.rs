@@ -113,6 +113,24 @@ fn lqr_on_the_linearized_deluca_siciliano_arm() {
         );
     }
     assert!(lq_settle < st.t[st.t.len() - 1] && pd_settle < pd.t[pd.t.len() - 1]);
+    // docs/vibration.md's table, to its printed digits, and what it says of it: the LQR
+    // settles 0.5 s sooner at 43 % more peak torque and a larger peak deflection.
+    let table = [
+        (pd_settle, 3.72, 0.005),
+        (pd_defl, 0.199, 0.0005),
+        (pd_torque, 20.7, 0.05),
+        (lq_settle, 3.21, 0.005),
+        (lq_defl, 0.248, 0.0005),
+        (lq_torque, 29.6, 0.05),
+    ];
+    for (measured, printed, half_digit) in table {
+        assert!(
+            (measured - printed).abs() <= half_digit,
+            "{measured} is not the table's {printed}"
+        );
+    }
+    assert!(pd_settle - lq_settle > 0.45 && pd_settle - lq_settle < 0.55);
+    assert!((lq_torque / pd_torque - 1.43).abs() < 0.005 && lq_defl > pd_defl);
 }
 
 /// `controller.gain = { lqr = ... }` (the `shaping_*_lqr` moves): the design at setup solves its
