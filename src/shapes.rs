@@ -21,6 +21,7 @@ use flex_dyn::models::elastic_joint::{SingleLinkElasticJoint, TwoLinkElasticJoin
 use flex_dyn::models::flexible_link::FlexibleLinkArm;
 use flex_dyn::models::two_segment::TwoSegmentArm;
 use flex_dyn::nalgebra::SVector;
+use flex_dyn::prescribed::PrescribedJoints;
 use flex_dyn::shape::LinkShapes;
 use flex_dyn::Plant;
 use std::any::Any;
@@ -143,6 +144,14 @@ impl Visit<f64> for Draw<'_> {
             WithFriction<f64, FlexibleLinkArm<f64, 1, 4, 5>, 5>,
             WithFriction<f64, FlexibleLinkArm<f64, 1, 5, 6>, 6>,
             WithFriction<f64, FlexibleLinkArm<f64, 1, 6, 7>, 7>,
+            // `controller.kind = "prescribed"` (the joints driven; the same geometry).
+            PrescribedJoints<WithFriction<f64, FlexibleLinkArm<f64, 1, 1, 2>, 2>>,
+            PrescribedJoints<WithFriction<f64, FlexibleLinkArm<f64, 1, 2, 3>, 3>>,
+            PrescribedJoints<WithFriction<f64, FlexibleLinkArm<f64, 1, 3, 4>, 4>>,
+            PrescribedJoints<WithFriction<f64, FlexibleLinkArm<f64, 1, 4, 5>, 5>>,
+            PrescribedJoints<WithFriction<f64, FlexibleLinkArm<f64, 1, 5, 6>, 6>>,
+            PrescribedJoints<WithFriction<f64, FlexibleLinkArm<f64, 1, 6, 7>, 7>>,
+            PrescribedJoints<WithFriction<f64, FlexibleLinkArm<f64, 2, 2, 6>, 6>>,
             FlexibleLinkArm<f64, 1, 2, 3>,
             FlexibleLinkArm<f64, 2, 2, 6>,
             TwoSegmentArm<f64>,

@@ -66,6 +66,12 @@ impl Visit<f64> for ModelTip<'_> {
         {
             return (1, each_row(q, |q| p.plant().tip_position(q).into()));
         }
+        // The shipped spin-up beam: the prescribed-motion wrapper of the 5-mode arm.
+        if let Some(p) = plant.downcast_ref::<flexarm::dyn_core::prescribed::PrescribedJoints<
+            WithFriction<f64, FlexibleLinkArm<f64, 1, 5, 6>, 6>,
+        >>() {
+            return (1, each_row(q, |q| p.plant().plant().tip_position(q).into()));
+        }
         if let Some(p) = plant.downcast_ref::<TwoSegmentArm<f64>>() {
             return (2, each_row(q, |q| p.tip_position(q).into()));
         }
