@@ -202,7 +202,11 @@ fn every_shipped_closed_loop_allocates_nothing() {
                 "{name} {scalar}: {n} allocations over {STEPS} closed-loop steps"
             );
             // A run-away loop's failed periods restart it: that path allocates nothing too.
-            if !common::RUN_AWAY.contains(&name) {
+            // So do the f32 runs of more than 3 modes per link (the spin-up beam's 5), whose
+            // high mode shapes f32 cannot evaluate (docs/models/modes_per_link.md: mode counts
+            // above 3 are for f64).
+            let f32_beyond_its_modes = scalar == "f32" && modes_per_link(name) > 3;
+            if !common::RUN_AWAY.contains(&name) && !f32_beyond_its_modes {
                 assert_eq!(failed, 0, "{name} {scalar}: the closed loop diverged");
             }
             checked += 1;
@@ -279,4 +283,12 @@ fn shaper_and_state_feedback_allocations<T: RealField + Copy>() -> (usize, usize
 fn the_shaper_and_the_state_feedback_law_allocate_nothing() {
     assert_eq!(shaper_and_state_feedback_allocations::<f64>(), (0, 0));
     assert_eq!(shaper_and_state_feedback_allocations::<f32>(), (0, 0));
+}
+
+/// `plant.modes_per_link` of a shipped flexible-arm scenario (2, the papers', otherwise).
+fn modes_per_link(name: &str) -> usize {
+    match shipped::scenario(name).map(|s| s.plant) {
+        Ok(flexarm::scenario::PlantSpec::FlexibleArm(arm)) => arm.modes_per_link.unwrap_or(2),
+        _ => 2,
+    }
 }
