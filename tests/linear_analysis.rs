@@ -354,7 +354,10 @@ fn closed_loop_poles_predict_which_shipped_experiments_converge() {
             Ok(m) if prescribed => {
                 let radius = m.spectral_abscissa();
                 table.push(format!("{name}: max |z| = {radius:.6}"));
-                assert!((radius - 1.0).abs() < 1e-9, "{name}: max |z| {radius} should be 1");
+                assert!(
+                    (radius - 1.0).abs() < 1e-9,
+                    "{name}: max |z| {radius} should be 1"
+                );
             }
             Ok(m) => {
                 let radius = m.spectral_abscissa();
