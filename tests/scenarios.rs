@@ -58,6 +58,7 @@ const SHIPPED: &[&str] = &[
     "shaping_two_segment_zv",
     "shaping_two_segment_zvd",
     "shaping_two_segment_ei",
+    "shaping_two_segment_ei_tight",
     "shaping_two_segment_zvd_low",
     "shaping_two_segment_zvd_high",
     "shaping_deluca_siciliano_unshaped",

@@ -197,10 +197,21 @@ fn shaped_moves_meet_issue_13s_bounds() {
         if arm == "deluca_siciliano" {
             variants.push(("ei_two_mode", td + damped_period(modes[1]), 0.05));
         }
+        if arm == "two_segment" {
+            // EI designed with V_tol = 4 %: one point kept for the floor the model adds.
+            variants.push(("ei_tight", td, 0.05));
+        }
         for (variant, duration, bound) in variants {
             let (s, m) = run(&format!("shaping_{arm}_{variant}"));
             let v = theory(&s, &modes);
             row(variant, &m, Some(v));
+            if variant == "ei_tight" {
+                // Its V_tol at the mode, plus the floor the nominal ZVD leaves (0.08 %):
+                // measured 4.07 % (docs/paper-notes.md#ei-at-its-tolerance).
+                assert!((v - 0.04).abs() < 1e-9, "{arm} {variant}: V = {v}");
+                let excess = ratio_of(&m, &base) - v;
+                assert!((0.0..0.002).contains(&excess), "{arm} {variant}: {excess}");
+            }
             if variant.starts_with("zvd_") {
                 // Mistuned by 20 %, the residual is the shaper's own V at the true mode, to
                 // within the floor the nominal designs leave (≤ 2 points here).
