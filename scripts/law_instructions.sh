@@ -19,13 +19,15 @@ bin=target/release/examples/law_instructions
 if [ "${1:-}" = "--spread" ]; then
   shift
   if [ $# -eq 0 ]; then
-    # Each arm unshaped, ZV, ZVD, EI (and the two-link arm's two-mode EI), each arm's LQR.
+    # Each arm unshaped, ZV, ZVD, EI (and the two-link arm's two-mode EI, the two-segment arm's
+    # EI at V_tol = 4 %), each arm's LQR.
     for arm in feliu two_segment deluca_siciliano; do
       for shaper in unshaped zv zvd ei; do
         set -- "$@" "shaping_${arm}_${shaper}"
       done
     done
-    set -- "$@" shaping_deluca_siciliano_ei_two_mode shaping_feliu_lqr shaping_two_segment_lqr \
+    set -- "$@" shaping_deluca_siciliano_ei_two_mode shaping_two_segment_ei_tight \
+      shaping_feliu_lqr shaping_two_segment_lqr \
       shaping_deluca_siciliano_lqr delay_line
   fi
   groups=100
