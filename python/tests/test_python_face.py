@@ -246,7 +246,11 @@ def test_a_name_too_long_for_the_file_system_is_a_scenario_error() -> None:
         for call in (flexarm.simulate, flexarm.load_scenario):
             with pytest.raises(flexarm.ScenarioError) as e:
                 call(given)
-            assert "x" * 40 in str(e.value) and len(str(e.value)) < 2000
+            # The given name is echoed cut (60 characters and its length), not whole: the
+            # message's length then depends on the shipped names it lists, not on the input.
+            text = str(e.value)
+            assert "x" * 40 in text and "x" * 61 not in text
+            assert f"({len(given)} characters)" in text
 
 
 def test_a_lone_surrogate_is_a_scenario_error() -> None:
