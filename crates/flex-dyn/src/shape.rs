@@ -96,90 +96,57 @@ pub struct TipMotion<T> {
     pub angular_rate: T,
 }
 
-/// Friction adds forces, not geometry: the shape is the wrapped plant's.
-impl<T, P, const N: usize> LinkShapes<T, N> for WithFriction<T, P, N>
-where
-    T: RealField + Copy,
-    P: LinkShapes<T, N>,
-{
-    const LINKS: usize = P::LINKS;
+/// `LinkShapes` for a wrapper that changes the dynamics but not the geometry: every method is
+/// the wrapped plant's (`self.plant()`).
+macro_rules! link_shapes_of_the_wrapped_plant {
+    ($wrapper:ty, $($generics:tt)*) => {
+        impl<$($generics)*> LinkShapes<T, N> for $wrapper
+        where
+            T: RealField + Copy,
+            P: LinkShapes<T, N>,
+        {
+            const LINKS: usize = P::LINKS;
 
-    fn link_length(&self, link: usize) -> T {
-        self.plant().link_length(link)
-    }
+            fn link_length(&self, link: usize) -> T {
+                self.plant().link_length(link)
+            }
 
-    fn link_point(&self, q: &SVector<T, N>, link: usize, x_m: T) -> Vector2<T> {
-        self.plant().link_point(q, link, x_m)
-    }
+            fn link_point(&self, q: &SVector<T, N>, link: usize, x_m: T) -> Vector2<T> {
+                self.plant().link_point(q, link, x_m)
+            }
 
-    fn link_curvature(&self, q: &SVector<T, N>, link: usize, x_m: T) -> T {
-        self.plant().link_curvature(q, link, x_m)
-    }
+            fn link_curvature(&self, q: &SVector<T, N>, link: usize, x_m: T) -> T {
+                self.plant().link_curvature(q, link, x_m)
+            }
 
-    fn flexural_rigidity(&self, link: usize) -> Option<T> {
-        self.plant().flexural_rigidity(link)
-    }
+            fn flexural_rigidity(&self, link: usize) -> Option<T> {
+                self.plant().flexural_rigidity(link)
+            }
 
-    fn motor_direction(&self, q: &SVector<T, N>, link: usize) -> Option<T> {
-        self.plant().motor_direction(q, link)
-    }
+            fn motor_direction(&self, q: &SVector<T, N>, link: usize) -> Option<T> {
+                self.plant().motor_direction(q, link)
+            }
 
-    fn tip_motion(
-        &self,
-        q: &SVector<T, N>,
-        qd: &SVector<T, N>,
-        qdd: &SVector<T, N>,
-    ) -> Option<TipMotion<T>> {
-        self.plant().tip_motion(q, qd, qdd)
-    }
+            fn tip_motion(
+                &self,
+                q: &SVector<T, N>,
+                qd: &SVector<T, N>,
+                qdd: &SVector<T, N>,
+            ) -> Option<TipMotion<T>> {
+                self.plant().tip_motion(q, qd, qdd)
+            }
 
-    fn gravity_acceleration(&self) -> Vector2<T> {
-        self.plant().gravity_acceleration()
-    }
+            fn gravity_acceleration(&self) -> Vector2<T> {
+                self.plant().gravity_acceleration()
+            }
+        }
+    };
 }
 
-/// Prescribing the joints' motion changes the dynamics, not the geometry: the shape is the
-/// wrapped plant's.
-impl<T, P, const N: usize> LinkShapes<T, N> for crate::prescribed::PrescribedJoints<P>
-where
-    T: RealField + Copy,
-    P: LinkShapes<T, N>,
-{
-    const LINKS: usize = P::LINKS;
-
-    fn link_length(&self, link: usize) -> T {
-        self.plant().link_length(link)
-    }
-
-    fn link_point(&self, q: &SVector<T, N>, link: usize, x_m: T) -> Vector2<T> {
-        self.plant().link_point(q, link, x_m)
-    }
-
-    fn link_curvature(&self, q: &SVector<T, N>, link: usize, x_m: T) -> T {
-        self.plant().link_curvature(q, link, x_m)
-    }
-
-    fn flexural_rigidity(&self, link: usize) -> Option<T> {
-        self.plant().flexural_rigidity(link)
-    }
-
-    fn motor_direction(&self, q: &SVector<T, N>, link: usize) -> Option<T> {
-        self.plant().motor_direction(q, link)
-    }
-
-    fn tip_motion(
-        &self,
-        q: &SVector<T, N>,
-        qd: &SVector<T, N>,
-        qdd: &SVector<T, N>,
-    ) -> Option<TipMotion<T>> {
-        self.plant().tip_motion(q, qd, qdd)
-    }
-
-    fn gravity_acceleration(&self) -> Vector2<T> {
-        self.plant().gravity_acceleration()
-    }
-}
+// Friction adds forces, not geometry.
+link_shapes_of_the_wrapped_plant!(WithFriction<T, P, N>, T, P, const N: usize);
+// Prescribing the joints' motion changes the dynamics, not the geometry.
+link_shapes_of_the_wrapped_plant!(crate::prescribed::PrescribedJoints<P>, T, P, const N: usize);
 
 /// The two rigid segments of ℓ/2 each: the first along θ, the second along θ + δ from the
 /// first's end; the end of the second is [`TwoSegmentArm::tip_position`], bit for bit.
